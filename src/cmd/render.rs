@@ -1,0 +1,15 @@
+//! `btc render` (not implemented yet).
+
+/// Arguments of `btc render`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Remaining arguments.
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    rest: Vec<String>,
+}
+
+pub fn run(args: Args) -> u8 {
+    let _ = args.rest;
+    eprintln!("error: `btc render` is not implemented yet");
+    super::USAGE
+}
