@@ -1,1 +1,3 @@
 //! irace
+pub mod elimination;
+pub mod stats;
