@@ -1,0 +1,197 @@
+//! One robot's mutable state and its control step (automode-code-spec §1.3).
+
+use crate::io::{Actuators, RawSensors};
+use crate::modules::{self, LeafState, Output};
+use crate::program::Program;
+use crate::view::View;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// What a node returns to its parent.
+///
+/// The discriminants are part of the JIT ABI ([`crate::abi`]): every `u8` status crossing
+/// it is one of these three values.
+#[repr(u8)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Status {
+    Success = 0,
+    Failure = 1,
+    Running = 2,
+}
+
+impl Status {
+    /// Decodes an ABI status byte; anything but 0 or 1 is RUNNING.
+    #[inline]
+    pub fn from_u8(b: u8) -> Status {
+        match b {
+            0 => Status::Success,
+            1 => Status::Failure,
+            _ => Status::Running,
+        }
+    }
+    #[inline]
+    pub fn from_bool(success: bool) -> Status {
+        if success {
+            Status::Success
+        } else {
+            Status::Failure
+        }
+    }
+}
+
+/// A way of ticking the root of a [`Program`] for one robot: the tree-walking
+/// [`crate::Interpreter`] (the reference) or compiled code.
+///
+/// Architecture invariant: every engine gives the same statuses, the same wheels and
+/// signals and consumes the robot's RNG with the same draws in the same order (the rule
+/// of [`crate::modules`]), so a run is bit-identical whatever the engine.
+pub trait TickEngine: Sync {
+    /// Ticks the root once and returns its status. Writes wheels and signal into `robot`.
+    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status;
+    /// A short name for logs and JSON output (`interpreter`, `jit`).
+    fn name(&self) -> &'static str;
+}
+
+/// All mutable per-robot state: the view (DAO), the module state of every leaf, the
+/// memory slot of every starred control node, this tick's actuators and the robot's RNG.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    id: u16,
+    pub(crate) view: View,
+    pub(crate) leaf_state: Vec<LeafState>,
+    /// Memory slot k: the child index the k-th starred control node resumes at.
+    pub(crate) memory: Vec<u32>,
+    pub(crate) out: Output,
+    pub(crate) rng: ChaCha8Rng,
+    last_status: Status,
+}
+
+impl Robot {
+    /// A robot with empty view and fresh module state. `seed` is this robot's control
+    /// stream (the simulator derives it per robot from the run seed).
+    pub fn new(program: &Program, id: u16, seed: u64) -> Robot {
+        Robot {
+            id,
+            view: View::new(program.profile()),
+            leaf_state: vec![LeafState::default(); program.leaves().len()],
+            memory: vec![0; program.memory_slots() as usize],
+            out: Output::default(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            last_status: Status::Running,
+        }
+    }
+
+    /// One control step: update the view from the raw readings, zero wheels and signal,
+    /// tick the root once via `engine`, zero the wheels if the root returned success or
+    /// failure, and return the actuators (the signal is the one set during this tick).
+    pub fn control_step<E: TickEngine + ?Sized>(
+        &mut self,
+        program: &Program,
+        engine: &E,
+        sensors: &RawSensors,
+    ) -> Actuators {
+        self.fit(program);
+        self.view.update(self.id, sensors);
+        self.out = Output::default();
+        let status = engine.tick_root(program, self);
+        self.last_status = status;
+        if status != Status::Running {
+            self.out.left = 0.0;
+            self.out.right = 0.0;
+        }
+        let out = Actuators {
+            left_cm_s: self.out.left,
+            right_cm_s: self.out.right,
+            signal: self.out.signal,
+        };
+        self.out.signal = 0;
+        out
+    }
+
+    /// Guards against a robot driven with a program of another shape: leaves and memory
+    /// are resized (new entries fresh) so that no index can ever be out of range.
+    #[inline]
+    fn fit(&mut self, program: &Program) {
+        let leaves = program.leaves().len();
+        if self.leaf_state.len() != leaves {
+            self.leaf_state.resize(leaves, LeafState::default());
+        }
+        let slots = program.memory_slots() as usize;
+        if self.memory.len() != slots {
+            self.memory.resize(slots, 0);
+        }
+    }
+
+    /// Ticks leaf `leaf` as an action (Failed → Succeeded → ControlStep).
+    pub fn tick_action(&mut self, program: &Program, leaf: u32) -> Status {
+        let (Some(l), Some(state)) = (program.leaf(leaf), self.leaf_state.get_mut(leaf as usize))
+        else {
+            return Status::Failure;
+        };
+        modules::action(
+            &l.module,
+            state,
+            &self.view,
+            &mut self.out,
+            &mut self.rng,
+            program.profile(),
+        )
+    }
+
+    /// Ticks leaf `leaf` as a condition.
+    pub fn tick_condition(&mut self, program: &Program, leaf: u32) -> Status {
+        let Some(l) = program.leaf(leaf) else {
+            return Status::Failure;
+        };
+        Status::from_bool(modules::condition(
+            &l.module,
+            &self.view,
+            &mut self.rng,
+            program.profile(),
+        ))
+    }
+
+    /// The child index the starred node with memory slot `slot` resumes at.
+    #[inline]
+    pub fn memory(&self, slot: u32) -> u32 {
+        self.memory.get(slot as usize).copied().unwrap_or(0)
+    }
+    #[inline]
+    pub fn set_memory(&mut self, slot: u32, child: u32) {
+        if let Some(m) = self.memory.get_mut(slot as usize) {
+            *m = child;
+        }
+    }
+    /// All memory slots (for tests and traces).
+    pub fn memory_slots(&self) -> &[u32] {
+        &self.memory
+    }
+    /// The robot's id (byte 0 of its messages).
+    pub fn id(&self) -> u16 {
+        self.id
+    }
+    /// The robot's view of the world after the last update.
+    pub fn view(&self) -> &View {
+        &self.view
+    }
+    /// Mutable view, for engines and tests that feed readings without a full step.
+    pub fn view_mut(&mut self) -> &mut View {
+        &mut self.view
+    }
+    /// The state of leaf `leaf`.
+    pub fn leaf_state(&self, leaf: u32) -> Option<&LeafState> {
+        self.leaf_state.get(leaf as usize)
+    }
+    /// What the root returned at the last control step.
+    pub fn last_status(&self) -> Status {
+        self.last_status
+    }
+    /// Wheels and signal written so far in the current tick.
+    pub fn output(&self) -> Output {
+        self.out
+    }
+    /// The robot's RNG (for engines that inline Bernoulli draws through the ABI).
+    pub fn rng_mut(&mut self) -> &mut ChaCha8Rng {
+        &mut self.rng
+    }
+}

@@ -1,0 +1,537 @@
+//! The robot's view of the world: the DAO of `ReferenceModelBtModules` (automode-code-spec §3).
+//!
+//! Every control step the simulator hands the robot its [`RawSensors`]; [`View::update`]
+//! turns them into what the modules read: the aggregated proximity vector, the filtered
+//! ground reading (0, 0.5 or 1), the single-tick neighbour count and the 11-tick message
+//! buffer, from which the attraction vectors, the signal counts and the centre of mass of
+//! the emitters are derived. Nothing here knows a position or a heading: the runtime only
+//! sees what the sensors report.
+//!
+//! Choices where the original code leaves room:
+//! - Ground filter before 5 ticks are in: the counts run over the triples received so far
+//!   with the same fixed majority (> 10 of the values), as the original 5-deep deque does.
+//!   So the reading is 0.5 during the first 3 control steps whatever the floor, and black or
+//!   white needs at least 11 agreeing values, hence at least 4 triples.
+//! - RAB bearing quirk (the first packet of a sender is kept only if its bearing is not
+//!   exactly 0.0): not reproduced. A bearing of exactly 0.0 has probability zero in a
+//!   simulator with continuous poses, so the quirk cannot change a result; dropping it keeps
+//!   robots that are dead ahead visible.
+//! - Clock: it starts at 0 and each update advances it by one before stamping the packets,
+//!   so the first control step is tick 1.
+
+use crate::io::{RawSensors, GROUND_SENSORS, PROXIMITY_SENSORS};
+use crate::profile::Profile;
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+
+/// Number of raw ground triples the filter keeps.
+pub const GROUND_WINDOW: usize = 5;
+/// A raw ground value below this counts as black.
+pub const GROUND_BLACK_BELOW: f64 = 0.03;
+/// A raw ground value above this counts as white.
+pub const GROUND_WHITE_ABOVE: f64 = 0.85;
+/// More than this many black (white) values in the window give 0.0 (1.0).
+pub const GROUND_MAJORITY: usize = 10;
+/// Ticks a received message stays in the buffer: the current tick and the previous 10.
+pub const MESSAGE_BUFFER_TICKS: u32 = 11;
+/// The signal query that matches any non-zero signal (AutoMoDe's `sig = 7`).
+pub const SIGNAL_ANY: u8 = 7;
+
+/// Proximity sensor angles as simulated: ray i points at 11.25° + 45°·i (the paper profile).
+pub const PROXIMITY_RAY_ANGLES: [f64; PROXIMITY_SENSORS] = [
+    PI / 16.0,
+    PI / 16.0 + PI / 4.0,
+    PI / 16.0 + 2.0 * PI / 4.0,
+    PI / 16.0 + 3.0 * PI / 4.0,
+    PI / 16.0 + 4.0 * PI / 4.0,
+    PI / 16.0 + 5.0 * PI / 4.0,
+    PI / 16.0 + 6.0 * PI / 4.0,
+    PI / 16.0 + 7.0 * PI / 4.0,
+];
+
+/// Proximity angles as the e-puck control interface reports them (quirk 6, automode).
+pub const PROXIMITY_CONTROL_INTERFACE_ANGLES: [f64; PROXIMITY_SENSORS] = [
+    PI / 10.5884,
+    PI / 3.5999,
+    PI / 2.0,
+    PI / 1.2,
+    PI / 0.8571,
+    PI / 0.6667,
+    PI / 0.5806,
+    PI / 0.5247,
+];
+
+/// A plane vector in the robot's frame (x ahead, y to the left), in the units of its source.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Vec2 {
+    pub x: f64,
+    pub y: f64,
+}
+
+impl Vec2 {
+    pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
+    pub fn new(x: f64, y: f64) -> Vec2 {
+        Vec2 { x, y }
+    }
+    /// The vector of the given length and angle (radians, CCW from ahead).
+    pub fn polar(length: f64, angle: f64) -> Vec2 {
+        let (s, c) = angle.sin_cos();
+        Vec2 {
+            x: length * c,
+            y: length * s,
+        }
+    }
+    pub fn length(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+    /// The angle in (−π, π]; 0 for the zero vector.
+    pub fn angle(self) -> f64 {
+        self.y.atan2(self.x)
+    }
+    pub fn scale(self, k: f64) -> Vec2 {
+        Vec2 {
+            x: self.x * k,
+            y: self.y * k,
+        }
+    }
+}
+
+impl std::ops::Add for Vec2 {
+    type Output = Vec2;
+    fn add(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x + o.x, self.y + o.y)
+    }
+}
+
+impl std::ops::Sub for Vec2 {
+    type Output = Vec2;
+    fn sub(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x - o.x, self.y - o.y)
+    }
+}
+
+impl std::ops::Neg for Vec2 {
+    type Output = Vec2;
+    fn neg(self) -> Vec2 {
+        Vec2::new(-self.x, -self.y)
+    }
+}
+
+/// One buffered range-and-bearing message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Message {
+    /// The tick at which it was received.
+    pub stamp: u32,
+    pub sender: u16,
+    /// Range in cm (centre distance − 7 cm).
+    pub range_cm: f64,
+    /// Bearing in the receiver's frame, radians, CCW positive.
+    pub bearing: f64,
+    /// The sender's signal (0 = none).
+    pub signal: u8,
+}
+
+/// Whether a message signal answers a query (`SIGNAL_ANY` = any non-zero signal).
+#[inline]
+pub fn signal_matches(message: u8, query: u8) -> bool {
+    if query == SIGNAL_ANY {
+        message != 0
+    } else {
+        message == query
+    }
+}
+
+/// The robot's view (DAO). All fields are derived from raw readings only.
+#[derive(Clone, Debug)]
+pub struct View {
+    proximity_angles: [f64; PROXIMITY_SENSORS],
+    ground_window: [[f64; GROUND_SENSORS]; GROUND_WINDOW],
+    /// Triples received so far, capped at the window.
+    ground_filled: usize,
+    /// Where the next triple goes (ring buffer).
+    ground_next: usize,
+    ground: f64,
+    proximity_value: f64,
+    proximity_angle: f64,
+    neighbours: u32,
+    messages: VecDeque<Message>,
+    clock: u32,
+}
+
+impl View {
+    /// An empty view: no readings yet, ground 0.5, no messages, clock 0.
+    pub fn new(profile: &Profile) -> View {
+        View {
+            proximity_angles: if profile.control_interface_proximity_angles {
+                PROXIMITY_CONTROL_INTERFACE_ANGLES
+            } else {
+                PROXIMITY_RAY_ANGLES
+            },
+            ground_window: [[0.0; GROUND_SENSORS]; GROUND_WINDOW],
+            ground_filled: 0,
+            ground_next: 0,
+            ground: 0.5,
+            proximity_value: 0.0,
+            proximity_angle: 0.0,
+            neighbours: 0,
+            messages: VecDeque::with_capacity(64),
+            clock: 0,
+        }
+    }
+
+    /// Step 1–2 of the controller (automode-code-spec §1.3): advance the clock, process the
+    /// packets, push the ground triple, aggregate the proximity readings.
+    pub fn update(&mut self, own_id: u16, sensors: &RawSensors) {
+        self.clock = self.clock.wrapping_add(1);
+        self.update_messages(own_id, sensors);
+        self.push_ground(sensors.ground);
+        self.aggregate_proximity(&sensors.proximity);
+    }
+
+    fn update_messages(&mut self, own_id: u16, sensors: &RawSensors) {
+        let first_new = self.messages.len();
+        for p in &sensors.packets {
+            if p.sender == own_id {
+                continue;
+            }
+            // One packet per sender per tick: keep the first.
+            let seen = self
+                .messages
+                .iter()
+                .skip(first_new)
+                .any(|m| m.sender == p.sender);
+            if seen {
+                continue;
+            }
+            self.messages.push_back(Message {
+                stamp: self.clock,
+                sender: p.sender,
+                range_cm: p.range_cm,
+                bearing: p.bearing,
+                signal: p.signal,
+            });
+        }
+        self.neighbours = (self.messages.len() - first_new) as u32;
+        // Keep stamps >= now − 10: the current tick and the previous 10.
+        let oldest = self.clock.saturating_sub(MESSAGE_BUFFER_TICKS - 1);
+        while self.messages.front().is_some_and(|m| m.stamp < oldest) {
+            self.messages.pop_front();
+        }
+    }
+
+    fn push_ground(&mut self, triple: [f64; GROUND_SENSORS]) {
+        self.ground_window[self.ground_next] = triple;
+        self.ground_next = (self.ground_next + 1) % GROUND_WINDOW;
+        self.ground_filled = (self.ground_filled + 1).min(GROUND_WINDOW);
+        let (mut black, mut white) = (0usize, 0usize);
+        for t in &self.ground_window[..self.ground_filled] {
+            for &v in t {
+                black += (v < GROUND_BLACK_BELOW) as usize;
+                white += (v > GROUND_WHITE_ABOVE) as usize;
+            }
+        }
+        self.ground = if black > GROUND_MAJORITY {
+            0.0
+        } else if white > GROUND_MAJORITY {
+            1.0
+        } else {
+            0.5
+        };
+    }
+
+    fn aggregate_proximity(&mut self, values: &[f64; PROXIMITY_SENSORS]) {
+        let mut v = Vec2::ZERO;
+        for (value, angle) in values.iter().zip(&self.proximity_angles) {
+            v = v + Vec2::polar(*value, *angle);
+        }
+        self.proximity_value = v.length().min(1.0);
+        self.proximity_angle = v.angle();
+    }
+
+    /// The filtered ground reading: 0.0 (black), 0.5 (grey) or 1.0 (white).
+    #[inline]
+    pub fn ground(&self) -> f64 {
+        self.ground
+    }
+    /// The aggregated proximity magnitude, min(1, |Σ polar(value_i, angle_i)|).
+    #[inline]
+    pub fn proximity_value(&self) -> f64 {
+        self.proximity_value
+    }
+    /// The aggregated proximity angle in (−π, π].
+    #[inline]
+    pub fn proximity_angle(&self) -> f64 {
+        self.proximity_angle
+    }
+    /// The aggregated proximity as a vector, polar(Value, Angle).
+    #[inline]
+    pub fn proximity(&self) -> Vec2 {
+        Vec2::polar(self.proximity_value, self.proximity_angle)
+    }
+    /// Distinct senders heard this tick (single tick, after loss; not buffered).
+    #[inline]
+    pub fn neighbours(&self) -> u32 {
+        self.neighbours
+    }
+    /// The current tick (1 at the first control step).
+    #[inline]
+    pub fn clock(&self) -> u32 {
+        self.clock
+    }
+    /// The buffered messages, oldest first.
+    pub fn messages(&self) -> impl Iterator<Item = &Message> {
+        self.messages.iter()
+    }
+
+    /// `ObstacleInFront()`: Value ≥ 0.5 and Angle within [−π/2, π/2].
+    #[inline]
+    pub fn obstacle_in_front(&self) -> bool {
+        self.proximity_value >= 0.5 && self.proximity_angle.abs() <= PI / 2.0
+    }
+
+    /// `AttractionToNeighbours(α)`: Σ polar(α/(1+range), bearing) over the buffer.
+    pub fn attraction_to_neighbours(&self, alpha: f64) -> Vec2 {
+        self.messages.iter().fold(Vec2::ZERO, |acc, m| {
+            acc + Vec2::polar(alpha / (1.0 + m.range_cm), m.bearing)
+        })
+    }
+
+    /// `NumberSignalMatching(s)`: buffered messages (not robots) whose signal matches.
+    pub fn signal_matching_count(&self, signal: u8) -> u32 {
+        self.messages
+            .iter()
+            .filter(|m| signal_matches(m.signal, signal))
+            .count() as u32
+    }
+
+    /// `AttractionToSignalMatching(α, s)`: the attraction over the matching messages only.
+    pub fn attraction_to_signal_matching(&self, alpha: f64, signal: u8) -> Vec2 {
+        self.messages
+            .iter()
+            .filter(|m| signal_matches(m.signal, signal))
+            .fold(Vec2::ZERO, |acc, m| {
+                acc + Vec2::polar(alpha / (1.0 + m.range_cm), m.bearing)
+            })
+    }
+
+    /// `SignalMatchingCenterOfMass(s)`: Σ polar(range, bearing) over the matching messages,
+    /// divided by their number when `averaged` (paper), left as a sum otherwise (quirk 3).
+    pub fn signal_matching_centre_of_mass(&self, signal: u8, averaged: bool) -> Vec2 {
+        let (sum, n) = self
+            .messages
+            .iter()
+            .filter(|m| signal_matches(m.signal, signal))
+            .fold((Vec2::ZERO, 0u32), |(acc, n), m| {
+                (acc + Vec2::polar(m.range_cm, m.bearing), n + 1)
+            });
+        if averaged && n > 0 {
+            sum.scale(1.0 / n as f64)
+        } else {
+            sum
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::RabPacket;
+
+    fn packet(sender: u16, range_cm: f64, bearing: f64, signal: u8) -> RabPacket {
+        RabPacket {
+            sender,
+            range_cm,
+            bearing,
+            signal,
+        }
+    }
+
+    fn ground(v: f64) -> RawSensors {
+        RawSensors {
+            ground: [v; 3],
+            ..RawSensors::default()
+        }
+    }
+
+    #[test]
+    fn ground_filter_needs_eleven_of_fifteen() {
+        let mut view = View::new(&Profile::paper());
+        // Pushes g g g b b b: the window holds g g b b b, 9 black values.
+        for _ in 0..3 {
+            view.update(0, &ground(0.5));
+        }
+        for _ in 0..3 {
+            view.update(0, &ground(0.0));
+        }
+        assert_eq!(view.ground(), 0.5);
+        // Window g b b b b: 12 black values.
+        view.update(0, &ground(0.0));
+        assert_eq!(view.ground(), 0.0);
+    }
+
+    #[test]
+    fn ground_filter_counts_values_not_triples() {
+        let mut view = View::new(&Profile::paper());
+        // Each triple has two black values and one grey: 5 triples = 10 black, not > 10.
+        let mixed = RawSensors {
+            ground: [0.0, 0.0, 0.5],
+            ..RawSensors::default()
+        };
+        for _ in 0..5 {
+            view.update(0, &mixed);
+        }
+        assert_eq!(view.ground(), 0.5);
+        // One fully black triple replaces a mixed one: 8 + 3 = 11 black values.
+        view.update(0, &ground(0.01));
+        assert_eq!(view.ground(), 0.0);
+        // Then 4 white triples: window b w w w w, 12 white values.
+        for _ in 0..3 {
+            view.update(0, &ground(0.9));
+        }
+        assert_eq!(view.ground(), 0.5, "9 white, 3 + 2 black");
+        view.update(0, &ground(0.9));
+        assert_eq!(view.ground(), 1.0);
+    }
+
+    #[test]
+    fn ground_filter_white_and_thresholds() {
+        let mut view = View::new(&Profile::paper());
+        for _ in 0..4 {
+            view.update(0, &ground(0.86));
+        }
+        assert_eq!(view.ground(), 1.0, "12 values > 0.85");
+        let mut view = View::new(&Profile::paper());
+        for _ in 0..5 {
+            view.update(0, &ground(0.85));
+        }
+        assert_eq!(view.ground(), 0.5, "0.85 is not > 0.85");
+        let mut view = View::new(&Profile::paper());
+        for _ in 0..5 {
+            view.update(0, &ground(0.03));
+        }
+        assert_eq!(view.ground(), 0.5, "0.03 is not < 0.03");
+        // Fewer than 4 triples can never reach 11 values.
+        let mut view = View::new(&Profile::paper());
+        for _ in 0..3 {
+            view.update(0, &ground(0.0));
+            assert_eq!(view.ground(), 0.5);
+        }
+        view.update(0, &ground(0.0));
+        assert_eq!(view.ground(), 0.0);
+    }
+
+    #[test]
+    fn proximity_aggregates_with_profile_angles() {
+        let mut raw = RawSensors::default();
+        raw.proximity[0] = 0.8;
+        let mut paper = View::new(&Profile::paper());
+        paper.update(0, &raw);
+        assert!((paper.proximity_value() - 0.8).abs() < 1e-12);
+        assert!((paper.proximity_angle() - PI / 16.0).abs() < 1e-12);
+        let mut automode = View::new(&Profile::automode());
+        automode.update(0, &raw);
+        assert!((automode.proximity_angle() - PI / 10.5884).abs() < 1e-12);
+        // Sensors 0 (11.25°) and 7 (326.25°): |v| > 1 is capped to 1, the angle is their
+        // bisector, −11.25°.
+        raw.proximity[7] = 0.8;
+        paper.update(0, &raw);
+        assert_eq!(paper.proximity_value(), 1.0);
+        assert!((paper.proximity_angle() + PI / 16.0).abs() < 1e-12);
+        assert!(paper.obstacle_in_front());
+        // Behind: strong but not in front.
+        let mut back = RawSensors::default();
+        back.proximity[3] = 1.0;
+        back.proximity[4] = 1.0;
+        paper.update(0, &back);
+        assert!(paper.proximity_value() >= 0.5);
+        assert!(!paper.obstacle_in_front());
+    }
+
+    #[test]
+    fn rab_ignores_own_id_and_duplicates() {
+        let mut view = View::new(&Profile::paper());
+        let raw = RawSensors {
+            packets: vec![
+                packet(3, 10.0, 0.5, 1),
+                packet(7, 20.0, -0.5, 0),
+                packet(3, 11.0, 0.6, 2), // second packet of sender 3: ignored
+                packet(5, 1.0, 0.0, 4),  // own id
+            ],
+            ..RawSensors::default()
+        };
+        view.update(5, &raw);
+        assert_eq!(view.neighbours(), 2);
+        let senders: Vec<u16> = view.messages().map(|m| m.sender).collect();
+        assert_eq!(senders, vec![3, 7]);
+        assert_eq!(view.messages().next().map(|m| m.signal), Some(1));
+    }
+
+    #[test]
+    fn neighbour_count_is_single_tick_and_buffer_expires_after_11_ticks() {
+        let mut view = View::new(&Profile::paper());
+        let heard = RawSensors {
+            packets: vec![packet(1, 10.0, 0.0, 3)],
+            ..RawSensors::default()
+        };
+        view.update(0, &heard); // tick 1
+        assert_eq!(view.neighbours(), 1);
+        assert_eq!(view.signal_matching_count(3), 1);
+        for tick in 2..=11 {
+            view.update(0, &RawSensors::default());
+            assert_eq!(view.neighbours(), 0, "tick {tick}");
+            assert_eq!(view.signal_matching_count(3), 1, "tick {tick}");
+        }
+        view.update(0, &RawSensors::default()); // tick 12: stamp 1 < 12 − 10
+        assert_eq!(view.signal_matching_count(3), 0);
+        assert_eq!(view.messages().count(), 0);
+    }
+
+    #[test]
+    fn buffer_counts_messages_not_robots() {
+        let mut view = View::new(&Profile::paper());
+        let heard = RawSensors {
+            packets: vec![packet(1, 10.0, 0.0, 3), packet(2, 10.0, 1.0, 4)],
+            ..RawSensors::default()
+        };
+        for _ in 0..4 {
+            view.update(0, &heard);
+        }
+        assert_eq!(view.neighbours(), 2);
+        assert_eq!(view.signal_matching_count(3), 4);
+        assert_eq!(view.signal_matching_count(SIGNAL_ANY), 8);
+        assert_eq!(view.signal_matching_count(5), 0);
+    }
+
+    #[test]
+    fn signal_any_matches_non_zero_only() {
+        assert!(signal_matches(1, SIGNAL_ANY));
+        assert!(signal_matches(6, SIGNAL_ANY));
+        assert!(!signal_matches(0, SIGNAL_ANY));
+        assert!(signal_matches(4, 4));
+        assert!(!signal_matches(3, 4));
+    }
+
+    #[test]
+    fn derived_vectors() {
+        let mut view = View::new(&Profile::paper());
+        let heard = RawSensors {
+            packets: vec![
+                packet(1, 9.0, PI / 2.0, 2),   // left, 9 cm
+                packet(2, 19.0, -PI / 2.0, 0), // right, 19 cm, silent
+            ],
+            ..RawSensors::default()
+        };
+        view.update(0, &heard);
+        // α/(1+range): 3/10 left, 3/20 right → net 0.15 to the left.
+        let a = view.attraction_to_neighbours(3.0);
+        assert!(a.x.abs() < 1e-12 && (a.y - 0.15).abs() < 1e-12);
+        let s = view.attraction_to_signal_matching(3.0, 2);
+        assert!((s.y - 0.3).abs() < 1e-12);
+        assert_eq!(view.attraction_to_signal_matching(3.0, 1), Vec2::ZERO);
+        view.update(0, &heard); // the same robots again: 2 matching messages of sender 1
+        let summed = view.signal_matching_centre_of_mass(2, false);
+        let averaged = view.signal_matching_centre_of_mass(2, true);
+        assert!((summed.length() - 18.0).abs() < 1e-9);
+        assert!((averaged.length() - 9.0).abs() < 1e-9);
+    }
+}
