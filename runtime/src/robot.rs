@@ -111,7 +111,7 @@ impl Robot {
     /// Guards against a robot driven with a program of another shape: leaves and memory
     /// are resized (new entries fresh) so that no index can ever be out of range.
     #[inline]
-    fn fit(&mut self, program: &Program) {
+    pub(crate) fn fit(&mut self, program: &Program) {
         let leaves = program.leaves().len();
         if self.leaf_state.len() != leaves {
             self.leaf_state.resize(leaves, LeafState::default());
