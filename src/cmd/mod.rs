@@ -8,6 +8,7 @@ pub mod export;
 pub mod fmt;
 pub mod grammar;
 pub mod import;
+pub mod input;
 pub mod irace;
 pub mod lint;
 pub mod prune;

@@ -1,15 +1,48 @@
-//! `btc render` (not implemented yet).
+//! `btc render`: draw a tree as SVG or Graphviz dot, never-ticked nodes greyed out.
+
+use super::input;
+use bt_compiler::analysis::Analysis;
+use bt_compiler::diagnostics::Format;
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum PictureFormat {
+    Svg,
+    Dot,
+}
 
 /// Arguments of `btc render`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` file (`-` for stdin).
+    file: String,
+    /// Output file (`-` for stdout).
+    #[arg(short, long, default_value = "-")]
+    output: String,
+    /// Picture format.
+    #[arg(long, value_enum, default_value_t = PictureFormat::Svg)]
+    format: PictureFormat,
+    /// Profile whose semantics decide which nodes can never be ticked.
+    #[arg(long, default_value = "paper")]
+    profile: String,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc render` is not implemented yet");
-    super::USAGE
+    let profile = match input::profile(&args.profile) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let loaded = match input::load_tree(&args.file, Format::Human) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let analysis = Analysis::new(&loaded.tree, &profile);
+    let dead: Vec<bool> = analysis.nodes().iter().map(|n| !n.ticked).collect();
+    let picture = match args.format {
+        PictureFormat::Svg => bt_viz::tree::svg(&loaded.tree, &dead),
+        PictureFormat::Dot => bt_viz::tree::dot(&loaded.tree, &dead),
+    };
+    match input::write_output(&args.output, &picture) {
+        Ok(()) => super::OK,
+        Err(code) => code,
+    }
 }
