@@ -356,4 +356,421 @@ mod tests {
         // η = 0 gives one half whatever n, also with the wrap.
         assert_eq!(neighbour_probability(0.0, 3, 5, &automode), 0.5);
     }
+
+    // ---- Every module through a robot, on constructed readings. ----
+
+    use crate::{Actuators, Interpreter, Program, RabPacket, RawSensors, Robot};
+
+    /// A robot running `sequence { <leaf> }`, so the root returns the leaf's status.
+    struct Rig {
+        program: Program,
+        robot: Robot,
+    }
+
+    impl Rig {
+        fn new(leaf: &str, profile: Profile) -> Rig {
+            Rig::tree(&format!("sequence {{ {leaf} }}"), profile)
+        }
+        fn tree(src: &str, profile: Profile) -> Rig {
+            let tree = bt_grammar::parse_and_check(src).expect("test tree is valid");
+            let program = Program::new(&tree, profile);
+            let robot = Robot::new(&program, 0, 42);
+            Rig { program, robot }
+        }
+        fn step(&mut self, s: &RawSensors) -> (Status, Actuators) {
+            let a = self.robot.control_step(&self.program, &Interpreter, s);
+            (self.robot.last_status(), a)
+        }
+        fn draws(&mut self) -> u128 {
+            self.robot.rng_mut().get_word_pos()
+        }
+    }
+
+    fn grey() -> RawSensors {
+        RawSensors {
+            ground: [0.5; 3],
+            ..RawSensors::default()
+        }
+    }
+
+    /// `n` neighbours, all at `range_cm` and `bearing`, with `signal`.
+    fn heard(n: u16, range_cm: f64, bearing: f64, signal: u8) -> RawSensors {
+        let mut s = grey();
+        for sender in 1..=n {
+            s.packets.push(RabPacket {
+                sender,
+                range_cm,
+                bearing,
+                signal,
+            });
+        }
+        s
+    }
+
+    fn obstacle(sensor: usize) -> RawSensors {
+        let mut s = grey();
+        s.proximity[sensor] = 1.0;
+        s
+    }
+
+    #[test]
+    fn exploration_walks_then_turns_away_on_the_correct_side() {
+        for profile in [Profile::paper(), Profile::automode()] {
+            let v = profile.max_wheel_speed_cm_s;
+            for (sensor, left_turn) in [(7, true), (6, true), (0, false), (1, false)] {
+                let mut rig = Rig::new("exploration(tau = 10)", profile);
+                assert_eq!(rig.step(&grey()), (Status::Running, act(v, v, 0)));
+                // The draw the module will make: the first of the robot's stream.
+                let steps = ChaCha8Rng::seed_from_u64(42).random_range(0..10u32);
+                // Obstacle seen: this tick still walks, and the turn is decided.
+                assert_eq!(rig.step(&obstacle(sensor)), (Status::Running, act(v, v, 0)));
+                let turn = if left_turn {
+                    act(-v, v, 0)
+                } else {
+                    act(v, -v, 0)
+                };
+                for t in 0..steps.max(1) {
+                    assert_eq!(rig.step(&grey()).1, turn, "sensor {sensor} tick {t}");
+                }
+                assert_eq!(rig.step(&grey()).1, act(v, v, 0), "walks again");
+            }
+        }
+    }
+
+    #[test]
+    fn exploration_ignores_obstacles_behind_and_weak_readings() {
+        let mut rig = Rig::new("exploration(tau = 10)", Profile::paper());
+        let before = rig.draws();
+        for s in [obstacle(3), obstacle(4)] {
+            assert_eq!(rig.step(&s).1, act(16.0, 16.0, 0));
+        }
+        let mut weak = grey();
+        weak.proximity[0] = 0.49;
+        assert_eq!(rig.step(&weak).1, act(16.0, 16.0, 0));
+        assert_eq!(rig.step(&grey()).1, act(16.0, 16.0, 0));
+        assert_eq!(rig.draws(), before, "no obstacle, no draw");
+    }
+
+    #[test]
+    fn exploration_turning_persists_while_not_ticked() {
+        // The exploration leaf is skipped while black_floor... is not: use a selector whose
+        // first child succeeds on some ticks so exploration is not ticked then.
+        let mut rig = Rig::tree(
+            "selector { receiving_signal(s = 1) exploration(tau = 100) }",
+            Profile::paper(),
+        );
+        rig.step(&obstacle(7)); // decides to turn left
+        let state = *rig.robot.leaf_state(1).expect("leaf 1");
+        assert!(state.turning && state.turn_left);
+        // Heard signal 1: the selector succeeds at child 0 for 11 ticks; wheels are zeroed.
+        let (st, a) = rig.step(&heard(1, 10.0, 0.0, 1));
+        assert_eq!((st, a), (Status::Success, act(0.0, 0.0, 0)));
+        assert_eq!(rig.robot.leaf_state(1), Some(&state), "state untouched");
+    }
+
+    #[test]
+    fn stop_stands_still() {
+        let mut rig = Rig::new("stop", Profile::paper());
+        assert_eq!(rig.step(&obstacle(0)), (Status::Running, act(0.0, 0.0, 0)));
+    }
+
+    #[test]
+    fn grouping_succeeds_above_nmax_fails_below_nmin_and_moves_toward_neighbours() {
+        for profile in [Profile::paper(), Profile::automode()] {
+            let v = profile.max_wheel_speed_cm_s;
+            let mut rig = Rig::new("grouping(nmin = 2, nmax = 4, alpha = 3.0)", profile);
+            assert_eq!(rig.step(&heard(1, 10.0, 1.0, 0)).0, Status::Failure);
+            assert_eq!(rig.step(&heard(5, 10.0, 1.0, 0)).0, Status::Success);
+            // n = 2 and 4 are in range: running, toward the neighbours on the left (90°):
+            // right wheel full, left wheel cos 90° = 0.
+            let mut rig = Rig::new("grouping(nmin = 2, nmax = 4, alpha = 3.0)", profile);
+            let (st, a) = rig.step(&heard(2, 10.0, PI / 2.0, 0));
+            assert_eq!(st, Status::Running);
+            assert!(a.right_cm_s == v && a.left_cm_s.abs() < 1e-9, "{a:?}");
+            assert_eq!(rig.step(&heard(4, 10.0, -PI / 2.0, 0)).0, Status::Running);
+        }
+    }
+
+    #[test]
+    fn grouping_avoids_obstacles_with_gain_six() {
+        // Neighbour and obstacle both at 11.25°: attraction 5/(1+0) = 5, avoidance 6·1, so
+        // d = −1 along 11.25°, behind on the right: left = 1, right = −0.5 (with a gain of
+        // 5 it would be the zero vector and the robot would go straight).
+        let mut rig = Rig::new(
+            "grouping(nmin = 0, nmax = 10, alpha = 5.0)",
+            Profile::paper(),
+        );
+        let mut s = heard(1, 0.0, PI / 16.0, 0);
+        s.proximity[0] = 1.0;
+        let (_, a) = rig.step(&s);
+        assert!(a.left_cm_s == 16.0 && a.right_cm_s == -8.0, "{a:?}");
+        // No neighbours, no obstacle: |d| < 0.1 → straight ahead.
+        let mut rig = Rig::new(
+            "grouping(nmin = 0, nmax = 10, alpha = 5.0)",
+            Profile::paper(),
+        );
+        assert_eq!(rig.step(&grey()).1, act(16.0, 16.0, 0));
+    }
+
+    #[test]
+    fn isolation_succeeds_below_nmin_fails_above_nmax_and_moves_away() {
+        let mut rig = Rig::new(
+            "isolation(nmin = 2, nmax = 4, alpha = 3.0)",
+            Profile::paper(),
+        );
+        assert_eq!(rig.step(&heard(1, 10.0, 1.0, 0)).0, Status::Success);
+        assert_eq!(rig.step(&heard(5, 10.0, 1.0, 0)).0, Status::Failure);
+        let mut rig = Rig::new(
+            "isolation(nmin = 2, nmax = 4, alpha = 3.0)",
+            Profile::paper(),
+        );
+        // Neighbours on the left: target is to the right (−90°): left full, right 0.
+        let (st, a) = rig.step(&heard(3, 10.0, PI / 2.0, 0));
+        assert_eq!(st, Status::Running);
+        assert!(a.left_cm_s == 16.0 && a.right_cm_s.abs() < 1e-9, "{a:?}");
+    }
+
+    #[test]
+    fn isolation_avoids_obstacles_with_gain_five() {
+        // Neighbour behind at 191.25°, obstacle at 11.25°: −r = 5 along 11.25° and
+        // −5·prox = −5 along it cancel out, |d| < 0.1, so straight ahead (a gain of 6 would
+        // leave −1 and turn the robot).
+        let mut rig = Rig::new(
+            "isolation(nmin = 0, nmax = 10, alpha = 5.0)",
+            Profile::paper(),
+        );
+        let mut s = heard(1, 0.0, PI / 16.0 + PI, 0);
+        s.proximity[0] = 1.0;
+        assert_eq!(rig.step(&s), (Status::Running, act(16.0, 16.0, 0)));
+    }
+
+    #[test]
+    fn meeting_fails_without_emitters_goes_toward_them_and_succeeds_within_dmin() {
+        let mut rig = Rig::new("meeting(s = 2, dmin = 10.0, alpha = 3.0)", Profile::paper());
+        assert_eq!(rig.step(&grey()).0, Status::Failure);
+        // Signal 3 does not match 2.
+        assert_eq!(rig.step(&heard(1, 40.0, 1.0, 3)).0, Status::Failure);
+        // Emitter of 2 at 20 cm on the left: attraction 5/21 > 0.1, running, turning left.
+        let mut rig = Rig::new("meeting(s = 2, dmin = 10.0, alpha = 5.0)", Profile::paper());
+        let (st, a) = rig.step(&heard(1, 20.0, PI / 2.0, 2));
+        assert_eq!(st, Status::Running);
+        assert!(a.right_cm_s == 16.0 && a.left_cm_s.abs() < 1e-9, "{a:?}");
+        // Close emitter: success.
+        let mut rig = Rig::new(
+            "meeting(s = any, dmin = 10.0, alpha = 3.0)",
+            Profile::paper(),
+        );
+        assert_eq!(rig.step(&heard(1, 9.0, 0.3, 5)).0, Status::Success);
+    }
+
+    #[test]
+    fn meeting_centre_of_mass_is_averaged_in_paper_summed_in_automode() {
+        // Two messages at 8 cm (one robot heard on two ticks): mean 8 ≤ 10, sum 16 > 10.
+        for (profile, second) in [
+            (Profile::paper(), Status::Success),
+            (Profile::automode(), Status::Running),
+        ] {
+            let mut rig = Rig::new("meeting(s = 1, dmin = 10.0, alpha = 3.0)", profile);
+            assert_eq!(rig.step(&heard(1, 8.0, 0.0, 1)).0, Status::Success);
+            assert_eq!(
+                rig.step(&heard(1, 8.0, 0.0, 1)).0,
+                second,
+                "{}",
+                profile.name
+            );
+        }
+    }
+
+    #[test]
+    fn acknowledgement_emits_stands_and_fails_after_tmax() {
+        let mut rig = Rig::new("acknowledgement(s = 4, tmax = 3)", Profile::paper());
+        for t in 1..=4 {
+            assert_eq!(
+                rig.step(&obstacle(0)),
+                (Status::Running, act(0.0, 0.0, 4)),
+                "tick {t}"
+            );
+        }
+        // wait = 4 > tmax = 3: failure, no signal, counter reset.
+        assert_eq!(rig.step(&grey()), (Status::Failure, act(0.0, 0.0, 0)));
+        assert_eq!(rig.robot.leaf_state(0).map(|s| s.wait), Some(0));
+        assert_eq!(rig.step(&grey()), (Status::Running, act(0.0, 0.0, 4)));
+        // The answer: success, and the signal is still emitted this tick.
+        assert_eq!(
+            rig.step(&heard(1, 5.0, 0.0, 4)),
+            (Status::Success, act(0.0, 0.0, 4))
+        );
+        assert_eq!(rig.robot.leaf_state(0).map(|s| s.wait), Some(0));
+    }
+
+    #[test]
+    fn acknowledgement_counter_wraps_as_u8_in_automode() {
+        // tmax = 255 (only reachable by building a tree without the checker).
+        let leaf = bt_grammar::Leaf::new(
+            bt_grammar::ModuleId::Acknowledgement,
+            vec![
+                bt_grammar::Value::Signal(bt_grammar::Signal::One(1)),
+                bt_grammar::Value::Int(255),
+            ],
+        );
+        let tree = bt_grammar::Tree::new(bt_grammar::Node::control(
+            bt_grammar::ControlKind::Sequence,
+            vec![bt_grammar::Node::leaf(leaf)],
+        ));
+        for (profile, fails_at) in [(Profile::paper(), Some(257)), (Profile::automode(), None)] {
+            let program = Program::new(&tree, profile);
+            let mut robot = Robot::new(&program, 0, 1);
+            let mut failed = None;
+            for t in 1..=600 {
+                robot.control_step(&program, &Interpreter, &grey());
+                if robot.last_status() == Status::Failure && failed.is_none() {
+                    failed = Some(t);
+                }
+            }
+            assert_eq!(failed, fails_at, "{}", profile.name);
+        }
+    }
+
+    #[test]
+    fn emit_signal_succeeds_at_once_and_a_later_action_sets_the_wheels() {
+        let mut rig = Rig::new("emit_signal(s = 3)", Profile::paper());
+        assert_eq!(rig.step(&grey()), (Status::Success, act(0.0, 0.0, 3)));
+        let mut rig = Rig::tree(
+            "sequence { emit_signal(s = 6) exploration(tau = 5) }",
+            Profile::automode(),
+        );
+        assert_eq!(rig.step(&grey()), (Status::Running, act(12.0, 12.0, 6)));
+        // The signal lives one tick: a tree that does not emit sends 0.
+        let mut rig = Rig::tree(
+            "selector { sequence { receiving_signal(s = 2) emit_signal(s = 1) } stop }",
+            Profile::paper(),
+        );
+        assert_eq!(rig.step(&heard(1, 5.0, 0.0, 2)).1.signal, 1);
+        for _ in 0..10 {
+            assert_eq!(rig.step(&grey()).1.signal, 1, "still in the buffer");
+        }
+        assert_eq!(rig.step(&grey()).1.signal, 0, "expired after 11 ticks");
+    }
+
+    fn black() -> RawSensors {
+        RawSensors {
+            ground: [0.0; 3],
+            ..RawSensors::default()
+        }
+    }
+
+    fn white() -> RawSensors {
+        RawSensors {
+            ground: [1.0; 3],
+            ..RawSensors::default()
+        }
+    }
+
+    #[test]
+    fn floor_conditions_read_the_filtered_ground() {
+        for (floor, sensors) in [("black_floor", black()), ("white_floor", white())] {
+            let mut rig = Rig::new(&format!("{floor}(beta = 1.0)"), Profile::paper());
+            for _ in 0..3 {
+                assert_eq!(rig.step(&sensors).0, Status::Failure, "filter not yet full");
+            }
+            assert_eq!(rig.step(&sensors).0, Status::Success);
+            let mut rig = Rig::new(&format!("{floor}(beta = 0.0)"), Profile::paper());
+            for _ in 0..5 {
+                assert_eq!(rig.step(&sensors).0, Status::Failure);
+            }
+        }
+        let mut rig = Rig::new("grey_floor(beta = 1.0)", Profile::paper());
+        assert_eq!(
+            rig.step(&black()).0,
+            Status::Success,
+            "0.5 before 4 triples"
+        );
+        for _ in 0..3 {
+            rig.step(&black());
+        }
+        assert_eq!(rig.step(&black()).0, Status::Failure);
+        assert_eq!(rig.step(&grey()).0, Status::Failure, "the filter lags");
+    }
+
+    #[test]
+    fn floor_conditions_draw_only_on_their_floor() {
+        let mut rig = Rig::new("black_floor(beta = 0.5)", Profile::paper());
+        for _ in 0..20 {
+            rig.step(&grey());
+        }
+        assert_eq!(rig.draws(), 0);
+        let mut successes = 0;
+        for _ in 0..4 {
+            rig.step(&black());
+        }
+        let before = rig.draws();
+        for _ in 0..2000 {
+            successes += (rig.step(&black()).0 == Status::Success) as u32;
+        }
+        assert!(rig.draws() > before);
+        assert!((900..1100).contains(&successes), "{successes}");
+    }
+
+    #[test]
+    fn fixed_probability_succeeds_with_beta() {
+        let mut rig = Rig::new("fixed_probability(beta = 0.26)", Profile::paper());
+        let n = (0..10_000)
+            .filter(|_| rig.step(&grey()).0 == Status::Success)
+            .count();
+        assert!((2_450..2_750).contains(&n), "{n}");
+    }
+
+    fn success_rate(leaf: &str, profile: Profile, n: u16) -> f64 {
+        let mut rig = Rig::new(leaf, profile);
+        let s = heard(n, 10.0, 0.0, 0);
+        let k = (0..4000)
+            .filter(|_| rig.step(&s).0 == Status::Success)
+            .count();
+        k as f64 / 4000.0
+    }
+
+    #[test]
+    fn neighbour_count_conditions_signed_in_paper_unsigned_in_automode() {
+        let nc = "neighborhood_count(eta = 1.0, xi = 3)";
+        let inv = "inverted_neighborhood_count(eta = 1.0, xi = 3)";
+        // n = 5 > ξ = 3: paper z = 1/(1+e^−2) ≈ 0.881; automode z = 0.
+        let p = success_rate(nc, Profile::paper(), 5);
+        assert!((p - 0.881).abs() < 0.03, "{p}");
+        assert_eq!(success_rate(nc, Profile::automode(), 5), 0.0);
+        assert_eq!(success_rate(inv, Profile::automode(), 5), 1.0);
+        let p = success_rate(inv, Profile::paper(), 5);
+        assert!((p - 0.119).abs() < 0.03, "{p}");
+        // n = 1 < ξ: identical, z = 1/(1+e^2) ≈ 0.119.
+        for profile in [Profile::paper(), Profile::automode()] {
+            let p = success_rate(nc, profile, 1);
+            assert!((p - 0.119).abs() < 0.03, "{p}");
+        }
+    }
+
+    #[test]
+    fn receiving_signal_uses_the_buffer() {
+        let mut rig = Rig::new("receiving_signal(s = 5)", Profile::paper());
+        assert_eq!(rig.step(&heard(2, 10.0, 0.0, 4)).0, Status::Failure);
+        assert_eq!(rig.step(&heard(1, 10.0, 0.0, 5)).0, Status::Success);
+        for _ in 0..10 {
+            assert_eq!(rig.step(&grey()).0, Status::Success);
+        }
+        assert_eq!(rig.step(&grey()).0, Status::Failure);
+        let mut rig = Rig::new("receiving_signal(s = any)", Profile::paper());
+        assert_eq!(
+            rig.step(&heard(3, 10.0, 0.0, 0)).0,
+            Status::Failure,
+            "0 is silence"
+        );
+        assert_eq!(rig.step(&heard(1, 10.0, 0.0, 6)).0, Status::Success);
+        assert_eq!(rig.draws(), 0, "deterministic");
+    }
+
+    fn act(left: f64, right: f64, signal: u8) -> Actuators {
+        Actuators {
+            left_cm_s: left,
+            right_cm_s: right,
+            signal,
+        }
+    }
 }

@@ -195,3 +195,105 @@ impl Robot {
         &mut self.rng
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Interpreter, Profile};
+
+    /// An engine that runs the exploration leaf 0 (which sets the wheels to full speed) and
+    /// then reports a fixed root status, to test the control step's zeroing.
+    struct Fixed(Status);
+    impl TickEngine for Fixed {
+        fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+            robot.tick_action(program, 0);
+            self.0
+        }
+        fn name(&self) -> &'static str {
+            "fixed"
+        }
+    }
+
+    fn program(src: &str, profile: Profile) -> Program {
+        let tree = bt_grammar::parse_and_check(src).expect("test tree is valid");
+        Program::new(&tree, profile)
+    }
+
+    #[test]
+    fn root_success_or_failure_zeroes_the_wheels() {
+        let p = program("sequence { exploration(tau = 5) }", Profile::paper());
+        let mut r = Robot::new(&p, 0, 1);
+        let run = r.control_step(&p, &Fixed(Status::Running), &RawSensors::default());
+        assert_eq!((run.left_cm_s, run.right_cm_s), (16.0, 16.0));
+        for s in [Status::Success, Status::Failure] {
+            let a = r.control_step(&p, &Fixed(s), &RawSensors::default());
+            assert_eq!((a.left_cm_s, a.right_cm_s), (0.0, 0.0), "{s:?}");
+            assert_eq!(r.last_status(), s);
+        }
+    }
+
+    #[test]
+    fn root_success_keeps_the_signal() {
+        let p = program("sequence { emit_signal(s = 5) }", Profile::paper());
+        let mut r = Robot::new(&p, 0, 1);
+        let a = r.control_step(&p, &Interpreter, &RawSensors::default());
+        assert_eq!(r.last_status(), Status::Success);
+        assert_eq!(a.signal, 5);
+        assert_eq!(r.output().signal, 0, "reset after the step");
+    }
+
+    #[test]
+    fn wheel_speed_follows_the_profile() {
+        for (profile, v) in [(Profile::paper(), 16.0), (Profile::automode(), 12.0)] {
+            let p = program("sequence { exploration(tau = 5) }", profile);
+            let mut r = Robot::new(&p, 0, 1);
+            let a = r.control_step(&p, &Interpreter, &RawSensors::default());
+            assert_eq!((a.left_cm_s, a.right_cm_s), (v, v));
+        }
+    }
+
+    #[test]
+    fn same_seed_same_bits_different_seed_different_draws() {
+        let p = program(
+            "selector { fixed_probability(beta = 0.5) exploration(tau = 20) }",
+            Profile::paper(),
+        );
+        let run = |seed: u64| -> Vec<(u64, u64)> {
+            let mut r = Robot::new(&p, 0, seed);
+            let mut s = RawSensors::default();
+            (0..200)
+                .map(|t| {
+                    s.proximity[0] = if t % 7 == 0 { 1.0 } else { 0.0 };
+                    let a = r.control_step(&p, &Interpreter, &s);
+                    (a.left_cm_s.to_bits(), a.right_cm_s.to_bits())
+                })
+                .collect()
+        };
+        assert_eq!(run(11), run(11));
+        assert_ne!(run(11), run(12));
+    }
+
+    #[test]
+    fn a_robot_driven_with_another_program_does_not_panic() {
+        let small = program("sequence { stop }", Profile::paper());
+        let big = program(
+            "sequence* { selector* { fixed_probability(beta = 0.5) stop } exploration(tau = 3) }",
+            Profile::paper(),
+        );
+        let mut r = Robot::new(&small, 0, 1);
+        for _ in 0..10 {
+            r.control_step(&big, &Interpreter, &RawSensors::default());
+        }
+        assert_eq!(r.memory_slots().len(), 2);
+    }
+
+    #[test]
+    fn status_discriminants_are_the_abi_bytes() {
+        assert_eq!(Status::Success as u8, 0);
+        assert_eq!(Status::Failure as u8, 1);
+        assert_eq!(Status::Running as u8, 2);
+        for s in [Status::Success, Status::Failure, Status::Running] {
+            assert_eq!(Status::from_u8(s as u8), s);
+        }
+    }
+}
