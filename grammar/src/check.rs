@@ -8,7 +8,7 @@
 
 use crate::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use crate::catalogue::{LeafKind, ModuleId, ParamType, Signal, Value, MAX_SIGNAL};
-use crate::problem::Problem;
+use crate::problem::{shorten, Problem};
 use crate::tree::{ControlKind, Leaf, Node, NodeKind, Span, Tree};
 
 /// Most levels a Cedrata tree has (root = level 1).
@@ -108,9 +108,13 @@ impl Checker {
         }
         if children.is_empty() {
             self.problems.push(
-                Problem::error("no-children", keyword_span, format!("`{kind}` has no children"))
-                    .with_label("empty control node")
-                    .with_note(format!("a control node has 1 to {MAX_CHILDREN} children")),
+                Problem::error(
+                    "no-children",
+                    keyword_span,
+                    format!("`{kind}` has no children"),
+                )
+                .with_label("empty control node")
+                .with_note(format!("a control node has 1 to {MAX_CHILDREN} children")),
             );
             ok = false;
         }
@@ -131,13 +135,17 @@ impl Checker {
         // structural error explains the rest.
         let mut lowered = Vec::with_capacity(children.len());
         for c in children {
-            let child_level = if level >= MAX_LEVELS { usize::MAX / 2 } else { level + 1 };
+            let child_level = if level >= MAX_LEVELS {
+                usize::MAX / 2
+            } else {
+                level + 1
+            };
             match self.node_below(c, child_level) {
                 Some(node) => lowered.push(node),
                 None => ok = false,
             }
         }
-        ok.then(|| Node {
+        ok.then_some(Node {
             kind: NodeKind::Control {
                 kind,
                 children: lowered,
@@ -178,10 +186,16 @@ impl Checker {
                     format!("`{name}` is a control node and needs a body `{{ … }}`"),
                 )
                 .with_label("no body")
-                .with_note(format!("write `{name} {{ child child … }}` with 1 to 3 children"))
+                .with_note(format!(
+                    "write `{name} {{ child child … }}` with 1 to 3 children"
+                ))
             } else {
-                Problem::error("unknown-module", name_span, format!("unknown module `{name}`"))
-                    .with_label("not a Cedrata module")
+                Problem::error(
+                    "unknown-module",
+                    name_span,
+                    format!("unknown module `{}`", shorten(name)),
+                )
+                .with_label("not a Cedrata module")
             };
             if p.code == "unknown-module" {
                 if let Some(s) = suggest(name, crate::catalogue::module_names()) {
@@ -189,7 +203,9 @@ impl Checker {
                 }
                 p = p.with_note(format!(
                     "the modules are: {}",
-                    crate::catalogue::module_names().collect::<Vec<_>>().join(", ")
+                    crate::catalogue::module_names()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
             }
             self.problems.push(p);
@@ -237,7 +253,7 @@ impl Checker {
                 let mut pr = Problem::error(
                     "unknown-parameter",
                     p.name_span,
-                    format!("`{}` has no parameter `{}`", spec.name, p.name),
+                    format!("`{}` has no parameter `{}`", spec.name, shorten(&p.name)),
                 )
                 .with_label("unknown parameter");
                 if let Some(s) = suggest(&p.name, spec.params.iter().map(|q| q.name)) {
@@ -341,14 +357,14 @@ impl Checker {
             }
             (SValue::Word(w), _) => Err(err(
                 "expected-number",
-                format!("`{w}` is not a value for `{name}`"),
+                format!("`{}` is not a value for `{name}`", shorten(w)),
                 "expected a number",
             )),
             (SValue::Number(t), ParamType::Int { min, max }) => {
                 if !is_integer_literal(t) {
                     Err(err(
                         "expected-integer",
-                        format!("`{name}` is an integer, found `{t}`"),
+                        format!("`{name}` is an integer, found `{}`", shorten(t)),
                         "not an integer",
                     ))
                 } else {
@@ -356,7 +372,7 @@ impl Checker {
                         Ok(v) if (min..=max).contains(&v) => Ok(Value::Int(v)),
                         _ => Err(err(
                             "out-of-domain",
-                            format!("`{name} = {t}` is out of range"),
+                            format!("`{name} = {}` is out of range", shorten(t)),
                             "out of range",
                         )),
                     }
@@ -366,7 +382,7 @@ impl Checker {
                 Ok(v) if v.is_finite() && v >= min && v <= max => Ok(Value::Real(v)),
                 _ => Err(err(
                     "out-of-domain",
-                    format!("`{name} = {t}` is out of range"),
+                    format!("`{name} = {}` is out of range", shorten(t)),
                     "out of range",
                 )),
             },
@@ -374,7 +390,7 @@ impl Checker {
                 if !is_integer_literal(t) {
                     Err(err(
                         "expected-integer",
-                        format!("a signal is an integer, found `{t}`"),
+                        format!("a signal is an integer, found `{}`", shorten(t)),
                         "not a signal",
                     ))
                 } else {
@@ -384,7 +400,7 @@ impl Checker {
                         }
                         _ => Err(err(
                             "out-of-domain",
-                            format!("`{name} = {t}` is not a signal"),
+                            format!("`{name} = {}` is not a signal", shorten(t)),
                             "out of range",
                         )),
                     }
@@ -421,6 +437,10 @@ pub fn describe_domain(ty: ParamType) -> String {
 
 /// The closest known name, if it is close enough to be a likely typo.
 fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    // Edit distance is quadratic: no known name is long, so a long one is no typo of it.
+    if name.len() > 64 {
+        return None;
+    }
     candidates
         .map(|c| (strsim::damerau_levenshtein(name, c), c))
         .filter(|(d, c)| *d <= 2.max(c.len() / 3))
@@ -450,22 +470,43 @@ mod tests {
     fn each_rule_has_its_code() {
         assert_eq!(codes("stop"), vec!["leaf-at-root"]);
         assert_eq!(codes("sequence { }"), vec!["no-children"]);
-        assert_eq!(codes("sequence { stop stop stop stop }"), vec!["too-many-children"]);
+        assert_eq!(
+            codes("sequence { stop stop stop stop }"),
+            vec!["too-many-children"]
+        );
         assert_eq!(
             codes("sequence { sequence { sequence { stop } } }"),
             vec!["too-deep"]
         );
-        assert_eq!(codes("sequence { exploration(tau = 0) }"), vec!["out-of-domain"]);
-        assert_eq!(codes("sequence { exploration(tau = 2.5) }"), vec!["expected-integer"]);
-        assert_eq!(codes("sequence { black_floor(beta = 1.5) }"), vec!["out-of-domain"]);
+        assert_eq!(
+            codes("sequence { exploration(tau = 0) }"),
+            vec!["out-of-domain"]
+        );
+        assert_eq!(
+            codes("sequence { exploration(tau = 2.5) }"),
+            vec!["expected-integer"]
+        );
+        assert_eq!(
+            codes("sequence { black_floor(beta = 1.5) }"),
+            vec!["out-of-domain"]
+        );
         assert_eq!(
             codes("sequence { grouping(nmin = 5, nmax = 2) }"),
             vec!["nmin-greater-than-nmax"]
         );
-        assert_eq!(codes("sequence { emit_signal(s = 7) }"), vec!["out-of-domain"]);
-        assert_eq!(codes("sequence { emit_signal(s = any) }"), vec!["any-not-allowed"]);
+        assert_eq!(
+            codes("sequence { emit_signal(s = 7) }"),
+            vec!["out-of-domain"]
+        );
+        assert_eq!(
+            codes("sequence { emit_signal(s = any) }"),
+            vec!["any-not-allowed"]
+        );
         assert_eq!(codes("sequence { explore }"), vec!["unknown-module"]);
-        assert_eq!(codes("sequence { exploration(tua = 3) }"), vec!["unknown-parameter"]);
+        assert_eq!(
+            codes("sequence { exploration(tua = 3) }"),
+            vec!["unknown-parameter"]
+        );
         assert_eq!(
             codes("sequence { exploration(tau = 3, tau = 4) }"),
             vec!["duplicate-parameter"]

@@ -3,6 +3,10 @@
 //! pest's own errors list grammar rules; users get [`Problem`]s that say in words what was
 //! expected. Nesting is bounded before pest runs, so no input can overflow the stack.
 
+// A parse fails at most once per file and the caller moves the `Problem` straight into its
+// list of diagnostics: boxing it would only add an unbox at every call site.
+#![allow(clippy::result_large_err)]
+
 use crate::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use crate::problem::Problem;
 use crate::tree::{ControlKind, Span};
@@ -18,10 +22,16 @@ pub struct BtParser;
 /// for the checker to explain deeper trees while keeping pest's recursion shallow.
 pub const MAX_NESTING: usize = 64;
 
+/// Largest text the parser reads (4 MiB). A Cedrata tree prints in under 1 kB; the limit
+/// keeps a mistaken argument (a log, a binary) from costing seconds and megabytes of
+/// diagnostics, while leaving room for heavily commented files.
+pub const MAX_SOURCE_LEN: usize = 4 << 20;
+
 /// Parses a `.bt` text with the permissive rule `file`.
 pub fn parse(src: &str) -> Result<SyntaxTree, Problem> {
     check_nesting(src)?;
-    let mut pairs = BtParser::parse(Rule::file, src).map_err(|e| translate(src, e))?;
+    let mut pairs = BtParser::parse(Rule::file, src)
+        .map_err(|e| crate::syntax::diagnose(src).unwrap_or_else(|| translate(src, e)))?;
     let file = pairs
         .next()
         .ok_or_else(|| Problem::error("syntax-error", Span::NONE, "empty parse"))?;
@@ -43,8 +53,24 @@ pub fn parse_strict(src: &str) -> Result<(), Problem> {
         .map_err(|e| translate(src, e))
 }
 
-/// Rejects inputs nested deeper than [`MAX_NESTING`] before pest recurses into them.
+/// Rejects inputs longer than [`MAX_SOURCE_LEN`], and nested deeper than [`MAX_NESTING`]
+/// before pest recurses into them.
 fn check_nesting(src: &str) -> Result<(), Problem> {
+    if src.len() > MAX_SOURCE_LEN {
+        return Err(Problem::error(
+            "file-too-large",
+            Span::new(0, 0),
+            format!(
+                "the text is {} bytes long, more than the {} bytes a `.bt` file may have",
+                src.len(),
+                MAX_SOURCE_LEN
+            ),
+        )
+        .with_label("file starts here")
+        .with_note(
+            "a Cedrata tree has at most 15 nodes and prints in under 1 kB; is this a `.bt` file?",
+        ));
+    }
     let bytes = src.as_bytes();
     let mut depth = 0usize;
     let mut i = 0;
@@ -114,8 +140,12 @@ fn lower_node(pair: Pair<'_, Rule>) -> Result<SNode, Problem> {
                 .next()
                 .ok_or_else(|| Problem::error("syntax-error", span, "missing name"))?;
             let name_span = span_of(&name);
+            // pest's span of `ident ~ args?` runs over the whitespace and comments skipped
+            // before a missing `args`: end the leaf at its last character instead.
+            let mut span = Span::new(name_span.start, name_span.end);
             let mut params = Vec::new();
             if let Some(args) = inner.next() {
+                span.end = span_of(&args).end;
                 for p in args.into_inner() {
                     let mut pi = p.into_inner();
                     let (Some(n), Some(v)) = (pi.next(), pi.next()) else {
@@ -146,7 +176,7 @@ fn lower_node(pair: Pair<'_, Rule>) -> Result<SNode, Problem> {
     }
 }
 
-/// A grammar rule in words, for "expected …" messages.
+/// A grammar rule in words, for "expected …" messages of the strict rule.
 fn rule_in_words(rule: Rule) -> &'static str {
     match rule {
         Rule::EOI => "end of file",
@@ -154,27 +184,33 @@ fn rule_in_words(rule: Rule) -> &'static str {
             "a control node or a leaf"
         }
         Rule::body => "`{`",
-        Rule::control_keyword | Rule::c_control => "`sequence`, `selector`, `sequence*` or `selector*`",
+        Rule::control_keyword | Rule::c_control => {
+            "`sequence`, `selector`, `sequence*` or `selector*`"
+        }
         Rule::args => "`(`",
         Rule::param => "a parameter `name = value`",
         Rule::number => "a number",
         Rule::ident => "a name",
-        Rule::c_level2 | Rule::c_leaf | Rule::c_subtree => "a leaf or a control node",
+        Rule::c_level2 | Rule::c_subtree => "a leaf or a control node with leaves only",
+        Rule::c_leaf => "a leaf",
         Rule::c_action => "an action",
         Rule::c_condition => "a condition",
-        _ => "a value in the parameter's domain",
+        Rule::nmin_nmax => "`nmin = …, nmax = …` with nmin <= nmax",
+        _ => "a value in the parameter's domain, with the strict grammar's decimals",
     }
 }
 
-/// Turns a pest error into a problem that says what was expected, in words.
+/// Turns a pest error into a problem that says what was expected, in words. Used for the
+/// strict rule (the permissive one has [`crate::syntax::diagnose`]) and as a fallback.
 fn translate(src: &str, e: pest::error::Error<Rule>) -> Problem {
     let (start, end) = match e.location {
         InputLocation::Pos(p) => (p, p),
         InputLocation::Span((a, b)) => (a, b),
     };
+    let start = start.min(src.len());
     // Label the offending character (or the end of the file).
     let end = if end > start {
-        end
+        end.min(src.len())
     } else {
         src[start..]
             .chars()
@@ -184,8 +220,8 @@ fn translate(src: &str, e: pest::error::Error<Rule>) -> Problem {
     };
     let found = match src[start..].chars().next() {
         None => "end of file".to_string(),
-        Some(c) if c == '\0' => "a NUL byte".to_string(),
-        Some(c) if c.is_whitespace() => "whitespace".to_string(),
+        Some('\0') => "a NUL byte".to_string(),
+        Some(c) if c.is_whitespace() || c.is_control() => format!("{c:?}"),
         Some(c) => format!("`{c}`"),
     };
     let mut expected: Vec<&'static str> = Vec::new();
@@ -197,31 +233,17 @@ fn translate(src: &str, e: pest::error::Error<Rule>) -> Problem {
             }
         }
     }
-    // A few characters the grammar expects as literals do not show up as rules: name them
-    // from context so that a missing `}` or `)` is said plainly.
-    let open_braces = src[..start].matches('{').count();
-    let close_braces = src[..start].matches('}').count();
-    if expected.is_empty() || open_braces > close_braces {
-        expected.push("`}`");
-    }
-    let list = match expected.len() {
-        0 => String::from("something else"),
-        1 => expected[0].to_string(),
-        _ => {
-            let (last, rest) = expected.split_last().unwrap_or((&"", &[]));
-            format!("{} or {}", rest.join(", "), last)
-        }
+    let list = match expected.split_last() {
+        None => String::from("something else (this text is not in the strict grammar)"),
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {}", rest.join(", "), last),
     };
-    let message = format!("expected {list}, found {found}");
-    let mut p = Problem::error("syntax-error", Span::new(start, end), message)
-        .with_label(format!("expected {list}"));
-    if start >= src.len() && open_braces > close_braces {
-        p = p.with_note(format!(
-            "{} `{{` not closed: add `}}`",
-            open_braces - close_braces
-        ));
-    }
-    p
+    Problem::error(
+        "syntax-error",
+        Span::new(start, end),
+        format!("expected {list}, found {found}"),
+    )
+    .with_label(format!("expected {list}"))
 }
 
 #[cfg(test)]
@@ -230,8 +252,9 @@ mod tests {
 
     #[test]
     fn parses_nested_tree() {
-        let t = parse("selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 5) }")
-            .unwrap();
+        let t =
+            parse("selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 5) }")
+                .unwrap();
         assert_eq!(t.root.children().len(), 2);
         assert_eq!(t.root.children()[0].children().len(), 2);
     }
@@ -255,7 +278,8 @@ mod tests {
     #[test]
     fn missing_brace_says_so() {
         let e = parse("selector { stop").unwrap_err();
-        assert!(e.message.contains("`}`"), "{}", e.message);
+        assert!(e.message.contains("expected `}`"), "{}", e.message);
+        assert_eq!(e.span, Span::new(15, 15));
     }
 
     #[test]

@@ -2,10 +2,16 @@
 //!
 //! Four-space indentation, one node per line, every parameter written explicitly in
 //! catalogue order, parameterless leaves without parentheses. Reals are written with Rust's
-//! shortest round-trip representation (always with a decimal point), so that
-//! `parse(print(t))` is `t` exactly, bit for bit.
+//! shortest round-trip representation (always with a decimal point, or an exponent for
+//! very small or large values), so that `parse(print(t))` is `t` exactly, bit for bit.
+//!
+//! [`print_with_comments`] is the same layout with the source's comments put back: an
+//! own-line comment before the node (or closing `}`) that follows it, an end-of-line
+//! comment at the end of the printed line of the node it followed, one blank line kept
+//! around comments where the source had one. That is what `btc fmt` writes.
 
 use crate::catalogue::{Signal, Value};
+use crate::comments::Comment;
 use crate::tree::{Leaf, Node, NodeKind, Tree};
 use std::fmt::Write;
 
@@ -49,6 +55,117 @@ pub fn value_text(v: Value) -> String {
         Value::Real(r) => format!("{r:?}"),
         Value::Signal(Signal::Any) => "any".to_string(),
         Value::Signal(Signal::One(s)) => s.to_string(),
+    }
+}
+
+/// The canonical text of a tree with `comments` (from [`crate::comments::comments`] of the
+/// text the tree was checked from) put back in place. Without comments it is [`print`].
+pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
+    let mut lines = Vec::new();
+    layout(&mut lines, &tree.root, 0);
+    let mut leading: Vec<Vec<&Comment>> = vec![Vec::new(); lines.len() + 1];
+    let mut trailing: Vec<Vec<&str>> = vec![Vec::new(); lines.len()];
+    for c in comments {
+        let at = c.span.start;
+        let next = lines.partition_point(|l| l.anchor <= at);
+        // A comment inside a leaf's parentheses belongs to that leaf.
+        let inside_leaf = next
+            .checked_sub(1)
+            .filter(|&i| lines[i].kind == LineKind::Leaf && at < lines[i].end);
+        if c.own_line {
+            leading[inside_leaf.unwrap_or(next)].push(c);
+        } else {
+            let i = lines.partition_point(|l| l.anchor < at).saturating_sub(1);
+            if let Some(t) = trailing.get_mut(i) {
+                t.push(&c.text);
+            } else {
+                leading[next].push(c);
+            }
+        }
+    }
+    let mut out = String::new();
+    for (i, group) in leading.iter().enumerate() {
+        let indent = match lines.get(i) {
+            Some(l) if l.kind == LineKind::Close => l.indent + 1,
+            Some(l) => l.indent,
+            None => 0,
+        };
+        for c in group {
+            if c.blank_before && !out.is_empty() && !out.ends_with("\n\n") {
+                out.push('\n');
+            }
+            push_indent(&mut out, indent);
+            out.push_str(&c.text);
+            out.push('\n');
+        }
+        let Some(line) = lines.get(i) else { break };
+        if group.last().is_some_and(|c| c.blank_after) {
+            out.push('\n');
+        }
+        push_indent(&mut out, line.indent);
+        out.push_str(&line.text);
+        for t in &trailing[i] {
+            out.push(' ');
+            out.push_str(t);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum LineKind {
+    Open,
+    Leaf,
+    Close,
+}
+
+/// One printed line and where its node sits in the source.
+struct Line {
+    indent: usize,
+    text: String,
+    kind: LineKind,
+    /// Source offset of what the line prints: a leaf or a control keyword's start, the
+    /// closing `}` of a control node. Increasing along the lines of a tree from text.
+    anchor: usize,
+    /// End of the source text the line prints.
+    end: usize,
+}
+
+fn layout(lines: &mut Vec<Line>, n: &Node, indent: usize) {
+    match &n.kind {
+        NodeKind::Leaf(l) => lines.push(Line {
+            indent,
+            text: leaf_text(l),
+            kind: LineKind::Leaf,
+            anchor: n.span.start,
+            end: n.span.end,
+        }),
+        NodeKind::Control { kind, children } => {
+            lines.push(Line {
+                indent,
+                text: format!("{} {{", kind.keyword()),
+                kind: LineKind::Open,
+                anchor: n.span.start,
+                end: n.span.start,
+            });
+            for c in children {
+                layout(lines, c, indent + 1);
+            }
+            lines.push(Line {
+                indent,
+                text: "}".to_string(),
+                kind: LineKind::Close,
+                anchor: n.span.end.saturating_sub(1),
+                end: n.span.end,
+            });
+        }
+    }
+}
+
+fn push_indent(out: &mut String, indent: usize) {
+    for _ in 0..indent {
+        out.push_str("    ");
     }
 }
 
@@ -97,12 +214,32 @@ mod tests {
 
     #[test]
     fn canonical_form() {
-        let t = parse_and_check("selector{sequence{black_floor emit_signal(s=1)}exploration}")
-            .unwrap();
+        let t =
+            parse_and_check("selector{sequence{black_floor emit_signal(s=1)}exploration}").unwrap();
         assert_eq!(
             print(&t),
             "selector {\n    sequence {\n        black_floor(beta = 1.0)\n        emit_signal(s = 1)\n    }\n    exploration(tau = 50)\n}\n"
         );
+    }
+
+    fn fmt(src: &str) -> String {
+        let t = parse_and_check(src).unwrap();
+        print_with_comments(&t, &crate::comments::comments(src))
+    }
+
+    #[test]
+    fn comments_are_kept_in_place() {
+        let src = "// strategy\n// two lines\n\nselector{ // root\n  sequence {black_floor // on black\n\n  // then\n  emit_signal(s=1)\n  // closing\n  }\n exploration(\n // inside\n tau = 5) } // end\n\n// footer\n";
+        let want = "// strategy\n// two lines\n\nselector { // root\n    sequence {\n        black_floor(beta = 1.0) // on black\n\n        // then\n        emit_signal(s = 1)\n        // closing\n    }\n    // inside\n    exploration(tau = 5)\n} // end\n\n// footer\n";
+        assert_eq!(fmt(src), want);
+        assert_eq!(fmt(want), want, "idempotent");
+    }
+
+    #[test]
+    fn without_comments_it_is_print() {
+        let src = "selector { sequence { stop } exploration }";
+        let t = parse_and_check(src).unwrap();
+        assert_eq!(print_with_comments(&t, &[]), print(&t));
     }
 
     #[test]

@@ -66,3 +66,13 @@ impl Problem {
         self
     }
 }
+
+/// `text` cut to 40 characters (with `…`), so that a 10 MB identifier or number does not end
+/// up in a message whole.
+pub fn shorten(text: &str) -> std::borrow::Cow<'_, str> {
+    const MAX: usize = 40;
+    match text.char_indices().nth(MAX) {
+        None => text.into(),
+        Some((cut, _)) => format!("{}…", &text[..cut]).into(),
+    }
+}

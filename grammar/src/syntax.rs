@@ -1,0 +1,485 @@
+//! Syntax errors in words.
+//!
+//! pest reports a failure as a list of grammar rules, which means nothing to a user. When
+//! pest rejects a text, [`diagnose`] walks it again with a small recursive-descent reader of
+//! the same permissive language and says, in the user's terms, what was expected where:
+//! "expected `}` to close `selector`", "expected `=` after `tau`". It runs only on texts pest
+//! already rejected, so the grammar stays the single authority on what is valid; if the two
+//! ever disagree the caller falls back to translating pest's own error (and a test over
+//! random and mutated inputs checks that they agree).
+
+use crate::problem::{shorten, Problem};
+use crate::tree::{ControlKind, Span};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tok {
+    LBrace,
+    RBrace,
+    LParen,
+    RParen,
+    Eq,
+    Comma,
+    /// `sequence`, `selector` (which are also valid leaf and parameter names) or their
+    /// starred forms (which are not).
+    Keyword(ControlKind),
+    Ident,
+    Number,
+    /// Starts like a number but is not one (`1e`, `5x`, `-`, `1.2.3`).
+    BadNumber,
+    /// Any character the language does not use.
+    Other(char),
+    Eof,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Token {
+    tok: Tok,
+    span: Span,
+}
+
+fn is_ident_start(b: u8) -> bool {
+    b.is_ascii_alphabetic() || b == b'_'
+}
+fn is_ident_char(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+/// A pull lexer over the tokens of the permissive grammar (whitespace and comments as in
+/// `bt.pest`: only space, tab, CR and LF are whitespace).
+struct Lexer<'a> {
+    src: &'a str,
+    pos: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn skip_trivia(&mut self) {
+        let b = self.src.as_bytes();
+        loop {
+            match b.get(self.pos) {
+                Some(b' ' | b'\t' | b'\r' | b'\n') => self.pos += 1,
+                Some(b'/') if b.get(self.pos + 1) == Some(&b'/') => {
+                    while self.pos < b.len() && b[self.pos] != b'\n' {
+                        self.pos += 1;
+                    }
+                }
+                _ => return,
+            }
+        }
+    }
+
+    fn next(&mut self) -> Token {
+        self.skip_trivia();
+        let b = self.src.as_bytes();
+        let start = self.pos;
+        let Some(&c) = b.get(start) else {
+            return Token {
+                tok: Tok::Eof,
+                span: Span::new(start, start),
+            };
+        };
+        let single = |tok| (tok, start + 1);
+        let (tok, end) = match c {
+            b'{' => single(Tok::LBrace),
+            b'}' => single(Tok::RBrace),
+            b'(' => single(Tok::LParen),
+            b')' => single(Tok::RParen),
+            b'=' => single(Tok::Eq),
+            b',' => single(Tok::Comma),
+            c if is_ident_start(c) => {
+                let mut end = start + 1;
+                while end < b.len() && is_ident_char(b[end]) {
+                    end += 1;
+                }
+                let word = &self.src[start..end];
+                let starred = b.get(end) == Some(&b'*')
+                    && !b.get(end + 1).copied().is_some_and(is_ident_char);
+                match (word, starred) {
+                    ("sequence", true) => (Tok::Keyword(ControlKind::SequenceStar), end + 1),
+                    ("selector", true) => (Tok::Keyword(ControlKind::SelectorStar), end + 1),
+                    ("sequence", false) => (Tok::Keyword(ControlKind::Sequence), end),
+                    ("selector", false) => (Tok::Keyword(ControlKind::Selector), end),
+                    _ => (Tok::Ident, end),
+                }
+            }
+            b'0'..=b'9' | b'.' | b'+' | b'-' => match number_end(b, start) {
+                Some(end) => (Tok::Number, end),
+                None => {
+                    let mut end = start + 1;
+                    while end < b.len() && (is_ident_char(b[end]) || b"+-.".contains(&b[end])) {
+                        end += 1;
+                    }
+                    (Tok::BadNumber, end)
+                }
+            },
+            _ => {
+                let ch = self.src[start..].chars().next().unwrap_or('\u{fffd}');
+                (Tok::Other(ch), start + ch.len_utf8())
+            }
+        };
+        self.pos = end;
+        Token {
+            tok,
+            span: Span::new(start, end),
+        }
+    }
+}
+
+/// The end of the `number` rule of `bt.pest` starting at `start`, if it matches:
+/// `[+-]? (digits ("." digits*)? | "." digits) ([eE] [+-]? digits)? !ident_char`.
+fn number_end(b: &[u8], start: usize) -> Option<usize> {
+    let digits = |mut i: usize| {
+        while i < b.len() && b[i].is_ascii_digit() {
+            i += 1;
+        }
+        i
+    };
+    let mut i = start;
+    if matches!(b.get(i), Some(b'+' | b'-')) {
+        i += 1;
+    }
+    let int_end = digits(i);
+    if int_end > i {
+        i = int_end;
+        if b.get(i) == Some(&b'.') {
+            i = digits(i + 1);
+        }
+    } else if b.get(i) == Some(&b'.') && digits(i + 1) > i + 1 {
+        i = digits(i + 1);
+    } else {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let mut j = i + 1;
+        if matches!(b.get(j), Some(b'+' | b'-')) {
+            j += 1;
+        }
+        let k = digits(j);
+        if k > j {
+            i = k;
+        }
+    }
+    if b.get(i).copied().is_some_and(is_ident_char) {
+        return None;
+    }
+    Some(i)
+}
+
+/// What a token is, for "found …" in messages.
+fn found(src: &str, t: Token) -> String {
+    match t.tok {
+        Tok::Eof => "end of file".into(),
+        Tok::Other('\0') => "a NUL byte".into(),
+        Tok::Other(c) if c.is_whitespace() => format!("the whitespace character {c:?}"),
+        Tok::Other(c) if c.is_control() => format!("the control character {c:?}"),
+        _ => format!("`{}`", shorten(&src[t.span.range()])),
+    }
+}
+
+type Res<T> = Result<T, Box<Problem>>;
+
+struct Reader<'a> {
+    src: &'a str,
+    lex: Lexer<'a>,
+    peeked: Option<Token>,
+}
+
+impl<'a> Reader<'a> {
+    fn peek(&mut self) -> Token {
+        match self.peeked {
+            Some(t) => t,
+            None => {
+                let t = self.lex.next();
+                self.peeked = Some(t);
+                t
+            }
+        }
+    }
+    fn bump(&mut self) -> Token {
+        let t = self.peek();
+        self.peeked = None;
+        t
+    }
+    fn text(&self, t: Token) -> &'a str {
+        &self.src[t.span.range()]
+    }
+    /// An error at token `t`: "expected {what}, found …".
+    fn expected(&self, t: Token, what: &str) -> Box<Problem> {
+        Box::new(
+            Problem::error(
+                "syntax-error",
+                t.span,
+                format!("expected {what}, found {}", found(self.src, t)),
+            )
+            .with_label(format!("expected {what}")),
+        )
+    }
+
+    fn file(&mut self) -> Res<()> {
+        let first = self.peek();
+        if first.tok == Tok::Eof {
+            return Err(Box::new(
+                Problem::error("empty-file", first.span, "the file holds no tree")
+                    .with_label("expected a tree")
+                    .with_note("a file holds one tree, e.g. `selector { exploration(tau = 50) }`"),
+            ));
+        }
+        self.node()?;
+        let t = self.bump();
+        match t.tok {
+            Tok::Eof => Ok(()),
+            Tok::RBrace => Err(Box::new(
+                Problem::error("syntax-error", t.span, "unmatched `}`")
+                    .with_label("no `{` is open here")
+                    .with_note("every `}` closes one `{`; this one has none left to close"),
+            )),
+            _ => Err(Box::new(self.expected(t, "end of file").with_note(
+                "a file holds one tree: put the nodes inside one control node, e.g. `selector { … }`",
+            ))),
+        }
+    }
+
+    fn node(&mut self) -> Res<()> {
+        let t = self.bump();
+        match t.tok {
+            Tok::Keyword(kind) => {
+                if self.peek().tok == Tok::LBrace {
+                    self.body(kind, t)
+                } else if kind.has_memory() {
+                    let next = self.peek();
+                    Err(Box::new(
+                        self.expected(next, "`{`")
+                            .with_secondary(t.span, format!("`{kind}` needs a body"))
+                            .with_note(format!("write `{kind} {{ child child … }}`")),
+                    ))
+                } else {
+                    // `sequence` without a body is a leaf name to the grammar; the checker
+                    // explains that it needs a body.
+                    self.leaf_args(t)
+                }
+            }
+            Tok::Ident => self.leaf_args(t),
+            Tok::RBrace => Err(Box::new(
+                self.expected(t, "a node")
+                    .with_note("a control node (`sequence`, `selector`, `sequence*`, `selector*`) with a body `{ … }`, or a leaf such as `exploration(tau = 50)`"),
+            )),
+            _ => Err(Box::new(
+                self.expected(t, "a node")
+                    .with_note("a node is a control node (`sequence`, `selector`, `sequence*`, `selector*`) with a body `{ … }`, or a leaf such as `exploration(tau = 50)`"),
+            )),
+        }
+    }
+
+    fn body(&mut self, kind: ControlKind, keyword: Token) -> Res<()> {
+        let open = self.bump();
+        loop {
+            let t = self.peek();
+            match t.tok {
+                Tok::RBrace => {
+                    self.bump();
+                    return Ok(());
+                }
+                Tok::Keyword(_) | Tok::Ident => self.node()?,
+                Tok::Eof => {
+                    return Err(Box::new(
+                        Problem::error(
+                            "syntax-error",
+                            t.span,
+                            format!("expected `}}` to close `{kind}`, found end of file"),
+                        )
+                        .with_label("expected `}`")
+                        .with_secondary(open.span, "this `{` is never closed")
+                        .with_secondary(keyword.span, format!("`{kind}` starts here"))
+                        .with_note("add `}` after the last child"),
+                    ))
+                }
+                _ => {
+                    return Err(Box::new(
+                        self.expected(t, &format!("a child node or `}}` closing `{kind}`"))
+                            .with_secondary(open.span, "body opened here")
+                            .with_note("children are control nodes or leaves separated by whitespace, e.g. `sequence { black_floor(beta = 1.0) stop }`"),
+                    ))
+                }
+            }
+        }
+    }
+
+    /// The optional `( params )` after a leaf name.
+    fn leaf_args(&mut self, name: Token) -> Res<()> {
+        if self.peek().tok != Tok::LParen {
+            return Ok(());
+        }
+        let open = self.bump();
+        let leaf = shorten(self.text(name)).into_owned();
+        if self.peek().tok == Tok::RParen {
+            self.bump();
+            return Ok(());
+        }
+        loop {
+            self.param(&leaf)?;
+            let t = self.bump();
+            match t.tok {
+                Tok::RParen => return Ok(()),
+                Tok::Comma => {
+                    if self.peek().tok == Tok::RParen {
+                        self.bump();
+                        return Ok(());
+                    }
+                }
+                Tok::Eof => {
+                    return Err(Box::new(
+                        self.expected(t, "`)`")
+                            .with_secondary(open.span, "this `(` is never closed"),
+                    ))
+                }
+                _ => {
+                    return Err(Box::new(
+                        self.expected(t, &format!("`,` or `)` in the parameters of `{leaf}`"))
+                            .with_secondary(open.span, "parameters opened here")
+                            .with_note(
+                                "parameters are written `name = value`, separated by commas",
+                            ),
+                    ))
+                }
+            }
+        }
+    }
+
+    fn param(&mut self, leaf: &str) -> Res<()> {
+        let name = self.bump();
+        match name.tok {
+            Tok::Ident | Tok::Keyword(ControlKind::Sequence | ControlKind::Selector) => {}
+            _ => {
+                return Err(Box::new(
+                    self.expected(name, &format!("a parameter name in `{leaf}(…)`"))
+                        .with_note("parameters are written `name = value`, e.g. `tau = 50`"),
+                ))
+            }
+        }
+        let pname = shorten(self.text(name));
+        let eq = self.bump();
+        if eq.tok != Tok::Eq {
+            return Err(Box::new(
+                self.expected(eq, &format!("`=` after `{pname}`"))
+                    .with_note(format!(
+                        "parameters are written `name = value`, e.g. `{pname} = …`"
+                    )),
+            ));
+        }
+        let v = self.bump();
+        match v.tok {
+            Tok::Number
+            | Tok::Ident
+            | Tok::Keyword(ControlKind::Sequence | ControlKind::Selector) => Ok(()),
+            Tok::BadNumber => Err(Box::new(
+                Problem::error(
+                    "syntax-error",
+                    v.span,
+                    format!("`{}` is not a number", shorten(self.text(v))),
+                )
+                .with_label("malformed number")
+                .with_note("numbers are written like `50`, `0.25`, `-3` or `1.5e-3`"),
+            )),
+            _ => Err(Box::new(
+                self.expected(v, &format!("a value after `{pname} =`"))
+                    .with_note("a value is a number (`50`, `0.25`) or a word such as `any`"),
+            )),
+        }
+    }
+}
+
+/// Explains why `src` is not a `.bt` file, or `None` if this reader accepts it (which,
+/// since pest rejected it, would mean the two disagree).
+pub(crate) fn diagnose(src: &str) -> Option<Problem> {
+    let mut r = Reader {
+        src,
+        lex: Lexer { src, pos: 0 },
+        peeked: None,
+    };
+    r.file().err().map(|b| *b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn msg(src: &str) -> (String, usize) {
+        let p = diagnose(src).expect("should be rejected");
+        (p.message, p.span.start)
+    }
+
+    #[test]
+    fn valid_texts_are_accepted() {
+        for s in [
+            "selector { stop }",
+            "sequence*{selector*{stop()}}",
+            "sequence { exploration(tau = 5,) x(a = b, c = -1.5e3) sequence }",
+            "// c\nselector { // d\n stop }\n// e",
+        ] {
+            assert!(diagnose(s).is_none(), "{s}");
+        }
+    }
+
+    #[test]
+    fn messages_say_what_was_expected() {
+        let cases: &[(&str, &str, usize)] = &[
+            ("selector { stop", "expected `}` to close `selector`", 15),
+            (
+                "selector { exploration(tau 5) }",
+                "expected `=` after `tau`",
+                27,
+            ),
+            (
+                "selector { exploration(tau = ) }",
+                "expected a value after `tau =`",
+                29,
+            ),
+            (
+                "selector { exploration(tau = 1e) }",
+                "`1e` is not a number",
+                29,
+            ),
+            (
+                "selector { exploration(tau = 5 }",
+                "expected `,` or `)`",
+                31,
+            ),
+            ("selector { exploration(tau = 5", "expected `)`", 30),
+            ("selector { stop } stop", "expected end of file", 18),
+            ("selector { stop } }", "unmatched `}`", 18),
+            ("selector { # }", "expected a child node or `}`", 11),
+            ("sequence* stop", "expected `{`", 10),
+            ("", "holds no tree", 0),
+            ("// only a comment\n", "holds no tree", 18),
+            ("selector { st\0op }", "found a NUL byte", 13),
+            (
+                "selector { exploration(= 5) }",
+                "expected a parameter name",
+                23,
+            ),
+            ("}", "expected a node", 0),
+        ];
+        for (src, want, at) in cases {
+            let (m, start) = msg(src);
+            assert!(m.contains(want), "{src:?}: {m}");
+            assert_eq!(start, *at, "{src:?}: {m}");
+        }
+    }
+
+    #[test]
+    fn number_rule_matches_the_grammar() {
+        for (s, ok) in [
+            ("5", true),
+            ("-5", true),
+            ("1.", true),
+            (".5", true),
+            ("1e5", true),
+            ("1.5E-3", true),
+            ("1e", false),
+            ("-", false),
+            (".", false),
+            ("5x", false),
+        ] {
+            assert_eq!(number_end(s.as_bytes(), 0) == Some(s.len()), ok, "{s}");
+        }
+    }
+}
