@@ -1,0 +1,317 @@
+//! Genotype → phenotype: PonyGE2's leftmost derivation over the compiled grammar.
+//!
+//! A stack of symbols starts with the start rule. Popping a terminal writes it; popping a
+//! non-terminal with `k` choices reads the next codon `c` and pushes choice `c mod k`.
+//! With `max_wraps = 0` (PonyGE2's default, and Cedrata-GE's) the genome is read once; a
+//! derivation that runs out of codons is invalid. The count limits of the grammar (Cedrata:
+//! at most 4 actions and 4 conditions) are checked as the rules are expanded, so an
+//! over-full tree is reported at once instead of being derived to the end.
+
+use crate::grammar::{Grammar, SEP, TERM};
+use serde::Serialize;
+
+/// Most count limits a grammar may carry.
+pub const MAX_LIMITS: usize = 4;
+
+/// Why a genome maps to no tree. Invalid individuals get the worst fitness.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Invalid {
+    /// The genome ran out with non-terminals left to expand.
+    CodonsExhausted { used: usize },
+    /// A non-terminal deeper than the depth limit (root = 1) would have been expanded.
+    TooDeep { max: usize },
+    /// More expansions of a counted rule than allowed (e.g. 5 actions).
+    TooMany { what: &'static str, max: usize },
+    /// The checker refused the text. This would be a disagreement between the mapper and
+    /// `bt.pest`/the checker, which the tests rule out; it is reported, never a crash.
+    Rejected(String),
+}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Invalid::CodonsExhausted { used } => {
+                write!(f, "codons exhausted after {used} with rules left to expand")
+            }
+            Invalid::TooDeep { max } => write!(f, "derivation deeper than {max}"),
+            Invalid::TooMany { what, max } => write!(f, "more than {max} {what}"),
+            Invalid::Rejected(m) => write!(f, "rejected by the checker: {m}"),
+        }
+    }
+}
+
+/// A successful mapping; its text is in [`Scratch::text`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mapped {
+    /// Codons read (PonyGE2's `used_codons`, counting re-reads when wrapping).
+    pub used_codons: usize,
+    /// Deepest non-terminal expanded (root = 1).
+    pub depth: usize,
+}
+
+/// Reusable buffers, so that mapping allocates nothing once warm.
+#[derive(Default, Debug)]
+pub struct Scratch {
+    stack: Vec<u64>,
+    /// The phenotype of the last successful mapping.
+    pub text: String,
+}
+
+/// How the genome is read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct MapLimits {
+    /// Times the genome may be re-read from the start (PonyGE2's `MAX_WRAPS`, default 0).
+    pub max_wraps: usize,
+    /// Deepest non-terminal allowed (PonyGE2's `MAX_TREE_DEPTH`, default 90; it never binds
+    /// on the non-recursive Cedrata grammar).
+    pub max_depth: usize,
+}
+
+impl Default for MapLimits {
+    fn default() -> Self {
+        MapLimits {
+            max_wraps: 0,
+            max_depth: 90,
+        }
+    }
+}
+
+impl Grammar {
+    /// Maps a genome to text (in `scratch.text`) or says why it is invalid.
+    pub fn map(
+        &self,
+        genome: &[u32],
+        limits: MapLimits,
+        scratch: &mut Scratch,
+    ) -> Result<Mapped, Invalid> {
+        let Scratch { stack, text } = scratch;
+        stack.clear();
+        text.clear();
+        let n = genome.len();
+        let readable = n.saturating_mul(limits.max_wraps.saturating_add(1));
+        let max_depth = limits.max_depth.min(u32::MAX as usize) as u64;
+        stack.push((1u64 << 32) | self.start as u64);
+        let mut used = 0usize;
+        let mut deepest = 0u64;
+        let mut counts = [0usize; MAX_LIMITS];
+        let mut pending = false;
+        while let Some(e) = stack.pop() {
+            let sym = e as u32;
+            if sym & SEP != 0 {
+                pending = true;
+                continue;
+            }
+            if sym & TERM != 0 {
+                if pending && !text.is_empty() {
+                    text.push_str(&self.sep);
+                }
+                pending = false;
+                text.push_str(self.term(sym));
+                continue;
+            }
+            let depth = e >> 32;
+            if depth > max_depth {
+                return Err(Invalid::TooDeep {
+                    max: limits.max_depth,
+                });
+            }
+            if used >= readable {
+                return Err(Invalid::CodonsExhausted { used });
+            }
+            let nt = &self.nts[sym as usize];
+            if nt.counter != 0 {
+                let i = nt.counter as usize - 1;
+                counts[i] += 1;
+                if counts[i] > self.limits[i].max {
+                    return Err(Invalid::TooMany {
+                        what: self.limits[i].what,
+                        max: self.limits[i].max,
+                    });
+                }
+            }
+            let codon = if used < n {
+                genome[used]
+            } else {
+                genome[used % n]
+            };
+            used += 1;
+            deepest = deepest.max(depth);
+            let p = nt.first_prod + codon % nt.n_prods;
+            let child = (depth + 1) << 32;
+            for &s in self.prod_syms(p as usize) {
+                stack.push(child | s as u64);
+            }
+        }
+        Ok(Mapped {
+            used_codons: used,
+            depth: deepest as usize,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> Grammar {
+        let src = r#"
+            WHITESPACE = _{ " " }
+            s = { "(" ~ x ~ x? ~ ")" }
+            x = { "a" | "b" | y }
+            y = @{ "y" ~ '0'..'2' }
+        "#;
+        Grammar::compile(
+            src,
+            "s",
+            &[crate::grammar::CountLimit {
+                rule: "y",
+                max: 1,
+                what: "ys",
+            }],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn maps_leftmost_with_codon_mod_choices() {
+        let g = small();
+        let mut s = Scratch::default();
+        // s: choice 0 = "(" x x ")", choice 1 = "(" x ")"
+        let m = g.map(&[0, 1, 2, 5], MapLimits::default(), &mut s).unwrap();
+        // x -> "b" (1 % 3); x -> y (2 % 3); y -> "y" + '2' (5 % 3)
+        assert_eq!(s.text, "( b y2 )");
+        assert_eq!(m.used_codons, 4);
+        assert_eq!(m.depth, 3);
+        let m = g.map(&[1, 3], MapLimits::default(), &mut s).unwrap();
+        assert_eq!(s.text, "( a )");
+        assert_eq!(m.used_codons, 2);
+    }
+
+    #[test]
+    fn runs_out_without_wrapping_and_wraps_when_asked() {
+        let g = small();
+        let mut s = Scratch::default();
+        assert_eq!(
+            g.map(&[0, 0], MapLimits::default(), &mut s),
+            Err(Invalid::CodonsExhausted { used: 2 })
+        );
+        assert_eq!(
+            g.map(&[], MapLimits::default(), &mut s),
+            Err(Invalid::CodonsExhausted { used: 0 })
+        );
+        let wrap = MapLimits {
+            max_wraps: 1,
+            ..MapLimits::default()
+        };
+        // [0, 0] read twice: s -> choice 0, x -> "a", x -> "a"
+        let m = g.map(&[0, 0], wrap, &mut s).unwrap();
+        assert_eq!(s.text, "( a a )");
+        assert_eq!(m.used_codons, 3);
+    }
+
+    #[test]
+    fn count_limits_and_depth_limit_make_invalid() {
+        let g = small();
+        let mut s = Scratch::default();
+        assert_eq!(
+            g.map(&[0, 2, 0, 2, 0], MapLimits::default(), &mut s),
+            Err(Invalid::TooMany { what: "ys", max: 1 })
+        );
+        let shallow = MapLimits {
+            max_depth: 2,
+            ..MapLimits::default()
+        };
+        assert_eq!(
+            g.map(&[1, 2, 0], shallow, &mut s),
+            Err(Invalid::TooDeep { max: 2 })
+        );
+    }
+}
+
+#[cfg(test)]
+mod acceptance {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Genomes of 100 to 300 codons in 0..=1000, as in the PonyGE2 baseline (spec §4).
+    pub(crate) fn random_genome(rng: &mut ChaCha8Rng) -> Vec<u32> {
+        let len = rng.random_range(100..=300);
+        (0..len).map(|_| rng.random_range(0..=1000)).collect()
+    }
+
+    /// The acceptance check: every genome maps either to text that the strict rule
+    /// `cedrata` parses and the checker accepts, or to an invalid individual with a
+    /// reason. Short genomes are mixed in so that exhaustion is exercised too.
+    #[test]
+    fn random_genomes_map_to_strict_checked_text_or_a_reason() {
+        let g = Grammar::cedrata().unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(2024);
+        let mut s = Scratch::default();
+        let n = 100_000;
+        let (mut valid, mut exhausted, mut too_many) = (0, 0, 0);
+        for i in 0..n {
+            let genome = if i % 10 == 0 {
+                let len = rng.random_range(0..40);
+                (0..len).map(|_| rng.random_range(0..=1000)).collect()
+            } else {
+                random_genome(&mut rng)
+            };
+            match g.map(&genome, MapLimits::default(), &mut s) {
+                Ok(m) => {
+                    valid += 1;
+                    assert!(m.used_codons <= genome.len());
+                    if let Err(e) = bt_grammar::parse_strict(&s.text) {
+                        panic!("strict rule refuses {:?}: {}", s.text, e.message);
+                    }
+                    let tree = match bt_grammar::parse_and_check(&s.text) {
+                        Ok(t) => t,
+                        Err(ps) => panic!("checker refuses {:?}: {}", s.text, ps[0].message),
+                    };
+                    let (a, c) = tree.leaf_counts();
+                    assert!(a <= 4 && c <= 4);
+                }
+                Err(Invalid::CodonsExhausted { used }) => {
+                    exhausted += 1;
+                    assert!(used <= genome.len());
+                }
+                Err(Invalid::TooMany { .. }) => too_many += 1,
+                Err(e) => panic!("unexpected invalid reason {e}"),
+            }
+        }
+        assert_eq!(valid + exhausted + too_many, n);
+        // Long genomes nearly always suffice; too many leaves is the common invalid.
+        assert!(valid > n * 8 / 10, "valid {valid}");
+        assert!(exhausted > 0 && too_many > 0, "{exhausted} {too_many}");
+    }
+
+    /// The other direction: the mapper can derive every kind of node the strict rule
+    /// accepts (each module, each control kind, 1 to 3 children at both levels).
+    #[test]
+    fn random_genomes_reach_every_module_and_shape() {
+        let g = Grammar::cedrata().unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut s = Scratch::default();
+        let mut modules = std::collections::HashSet::new();
+        let mut arities = std::collections::HashSet::new();
+        let mut controls = std::collections::HashSet::new();
+        for _ in 0..20_000 {
+            let genome = random_genome(&mut rng);
+            if g.map(&genome, MapLimits::default(), &mut s).is_ok() {
+                let t = bt_grammar::parse_and_check(&s.text).unwrap();
+                t.root.walk(&mut |n| match &n.kind {
+                    bt_grammar::NodeKind::Leaf(l) => {
+                        modules.insert(l.module);
+                    }
+                    bt_grammar::NodeKind::Control { kind, children } => {
+                        controls.insert(*kind);
+                        arities.insert(children.len());
+                    }
+                });
+            }
+        }
+        assert_eq!(modules.len(), 14);
+        assert_eq!(controls.len(), 4);
+        assert_eq!(arities.len(), 3);
+    }
+}
