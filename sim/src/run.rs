@@ -1,0 +1,402 @@
+//! Runs: configuration, the tick loop, batches over seeds and trees, traces.
+
+#![allow(clippy::needless_range_loop)]
+
+use crate::arena::{Arena, ROBOT_RADIUS};
+use crate::mission::MissionKind;
+use crate::noise::NoiseModel;
+use crate::rng::{stream, stream_key, Purpose};
+use crate::world::World;
+use bt_runtime::{Actuators, Profile, Program, RawSensors, Robot, TickEngine};
+use rand::Rng;
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+
+/// Everything a run depends on besides the tree: a run is a pure function of this.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunConfig {
+    pub mission: MissionKind,
+    pub noise: NoiseModel,
+    /// Scoring profile (the STOP objective); build the [`Program`] with the same profile.
+    pub profile: Profile,
+    pub seed: u64,
+    pub robots: usize,
+    pub ticks: u32,
+    /// Multiplies the arena's apothem and the start positions (not the floor or the
+    /// scoring areas): 1 for every mission, larger for benchmarks at constant density.
+    pub arena_scale: f64,
+}
+
+impl RunConfig {
+    /// The paper's setting: 20 robots, 2500 ticks, `design` noise, `paper` profile.
+    pub fn new(mission: MissionKind, seed: u64) -> RunConfig {
+        RunConfig {
+            mission,
+            noise: NoiseModel::design(),
+            profile: Profile::paper(),
+            seed,
+            robots: 20,
+            ticks: 2500,
+            arena_scale: 1.0,
+        }
+    }
+
+    pub fn with_seed(mut self, seed: u64) -> RunConfig {
+        self.seed = seed;
+        self
+    }
+
+    pub fn arena(&self) -> Arena {
+        if self.arena_scale == 1.0 {
+            Arena::standard()
+        } else {
+            Arena::scaled(self.arena_scale)
+        }
+    }
+}
+
+/// The outcome of one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunResult {
+    pub seed: u64,
+    /// The mission's objective F (maximised).
+    pub objective: f64,
+}
+
+/// Why a run could not be made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// Rejection sampling found no free pose for a robot in `tries` draws.
+    Placement { robot: usize, tries: u32 },
+    /// The configuration makes no sense (e.g. a non-positive arena scale).
+    Config(String),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Placement { robot, tries } => write!(
+                f,
+                "could not place robot {robot} without overlap after {tries} tries (too many robots for the start region?)"
+            ),
+            SimError::Config(m) => write!(f, "invalid run configuration: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Tries per robot before placement gives up (the loop functions use 1000).
+pub const PLACEMENT_TRIES: u32 = 1000;
+
+/// Initial poses: for each robot in turn, the mission's start distribution, rejected until
+/// the robot is fully inside the arena and overlaps no robot placed before it; heading
+/// uniform in [0, 2π).
+pub fn place(cfg: &RunConfig) -> Result<Vec<(f64, f64, f64)>, SimError> {
+    if !(cfg.arena_scale > 0.0 && cfg.arena_scale.is_finite()) {
+        return Err(SimError::Config(format!("arena scale {}", cfg.arena_scale)));
+    }
+    let arena = cfg.arena();
+    let mission = cfg.mission.mission();
+    let mut rng = stream(cfg.seed, Purpose::Placement, 0);
+    let mut poses: Vec<(f64, f64, f64)> = Vec::with_capacity(cfg.robots);
+    let min2 = (2.0 * ROBOT_RADIUS).powi(2);
+    for robot in 0..cfg.robots {
+        let mut placed = false;
+        for _ in 0..PLACEMENT_TRIES {
+            let (x, y) = mission.sample_position(&mut rng);
+            let (x, y) = (x * cfg.arena_scale, y * cfg.arena_scale);
+            let theta = rng.random_range(0.0..std::f64::consts::TAU);
+            if !arena.robot_inside(x, y) {
+                continue;
+            }
+            if poses
+                .iter()
+                .any(|p| (p.0 - x).powi(2) + (p.1 - y).powi(2) < min2)
+            {
+                continue;
+            }
+            poses.push((x, y, theta));
+            placed = true;
+            break;
+        }
+        if !placed {
+            return Err(SimError::Placement {
+                robot,
+                tries: PLACEMENT_TRIES,
+            });
+        }
+    }
+    Ok(poses)
+}
+
+/// What drives the robots: the behavior tree through the runtime, or a script in tests.
+pub trait Controller {
+    /// The actuators of robot `robot` for this tick, from its raw readings.
+    fn control(&mut self, robot: usize, tick: u32, sensors: &RawSensors) -> Actuators;
+}
+
+/// A swarm of [`Robot`]s running one [`Program`] through one engine.
+pub struct TreeController<'a, E: TickEngine + ?Sized> {
+    program: &'a Program,
+    engine: &'a E,
+    robots: Vec<Robot>,
+}
+
+impl<'a, E: TickEngine + ?Sized> TreeController<'a, E> {
+    /// Robot i gets id i and the control stream (seed, Control, i).
+    pub fn new(program: &'a Program, engine: &'a E, seed: u64, robots: usize) -> Self {
+        let robots = (0..robots)
+            .map(|i| {
+                Robot::new(
+                    program,
+                    i as u16,
+                    stream_key(seed, Purpose::Control, i as u64),
+                )
+            })
+            .collect();
+        TreeController {
+            program,
+            engine,
+            robots,
+        }
+    }
+}
+
+impl<E: TickEngine + ?Sized> Controller for TreeController<'_, E> {
+    #[inline]
+    fn control(&mut self, robot: usize, _: u32, sensors: &RawSensors) -> Actuators {
+        self.robots[robot].control_step(self.program, self.engine, sensors)
+    }
+}
+
+/// Watches a run tick by tick (traces, invariant checks).
+pub trait Observer {
+    /// Called once before tick 1 with the initial poses.
+    fn start(&mut self, _world: &World) {}
+    /// Called after tick `tick` with the world after its motion, the actuators decided in
+    /// it, and the objective so far.
+    fn tick(&mut self, _tick: u32, _world: &World, _decided: &[Actuators], _objective: f64) {}
+}
+
+impl Observer for () {}
+
+/// Wall time spent in each phase of a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTimes {
+    pub sense: Duration,
+    pub control: Duration,
+    pub physics: Duration,
+    pub score: Duration,
+}
+
+/// The tick loop, with any controller and observer. As in ARGoS's `CSpace::Update`, tick t
+/// is: act (the actuators decided at t − 1 take effect; the signal decided at t − 1 goes
+/// out in this tick's packets) → integrate → resolve collisions → sense → control →
+/// score. The robots therefore sense the messages sent one tick earlier, from the poses
+/// after this tick's motion, and the objective sees the poses after the motion.
+pub fn simulate<C: Controller, O: Observer>(
+    cfg: &RunConfig,
+    controller: &mut C,
+    observer: &mut O,
+) -> Result<RunResult, SimError> {
+    simulate_impl::<C, O, false>(cfg, controller, observer).map(|r| r.0)
+}
+
+/// [`simulate`] that also measures the time of each phase (for the benchmark).
+pub fn simulate_timed<C: Controller>(
+    cfg: &RunConfig,
+    controller: &mut C,
+) -> Result<(RunResult, PhaseTimes), SimError> {
+    simulate_impl::<C, (), true>(cfg, controller, &mut ())
+}
+
+fn simulate_impl<C: Controller, O: Observer, const TIMED: bool>(
+    cfg: &RunConfig,
+    controller: &mut C,
+    observer: &mut O,
+) -> Result<(RunResult, PhaseTimes), SimError> {
+    let poses = place(cfg)?;
+    let mission = cfg.mission.mission();
+    let mut world = World::new(cfg.arena(), cfg.noise, cfg.seed, &poses);
+    let mut scorer = mission.scorer(&cfg.profile, cfg.robots, cfg.ticks);
+    scorer.start(&world.x, &world.y);
+    observer.start(&world);
+    let floor = |x: f64, y: f64| mission.floor(x, y);
+    let mut decided = vec![Actuators::default(); cfg.robots];
+    let mut times = PhaseTimes::default();
+    let clock = || if TIMED { Some(Instant::now()) } else { None };
+    let lap = |since: Option<Instant>, acc: &mut Duration| {
+        if let Some(t) = since {
+            *acc += t.elapsed();
+        }
+    };
+    for tick in 1..=cfg.ticks {
+        let t0 = clock();
+        world.act(&decided);
+        world.integrate_and_collide();
+        lap(t0, &mut times.physics);
+        let t1 = clock();
+        world.sense(tick, &floor);
+        lap(t1, &mut times.sense);
+        let t2 = clock();
+        for (i, out) in decided.iter_mut().enumerate() {
+            *out = controller.control(i, tick, &world.sensors[i]);
+        }
+        lap(t2, &mut times.control);
+        let t3 = clock();
+        scorer.step(tick, &world.x, &world.y);
+        lap(t3, &mut times.score);
+        observer.tick(tick, &world, &decided, scorer.objective());
+    }
+    Ok((
+        RunResult {
+            seed: cfg.seed,
+            objective: scorer.objective(),
+        },
+        times,
+    ))
+}
+
+/// One run of a tree program.
+pub fn run<E: TickEngine + ?Sized>(
+    program: &Program,
+    engine: &E,
+    cfg: &RunConfig,
+) -> Result<RunResult, SimError> {
+    let mut c = TreeController::new(program, engine, cfg.seed, cfg.robots);
+    simulate(cfg, &mut c, &mut ())
+}
+
+/// One run of a tree program with a full trace.
+pub fn run_traced<E: TickEngine + ?Sized>(
+    program: &Program,
+    engine: &E,
+    cfg: &RunConfig,
+) -> Result<(RunResult, Trace), SimError> {
+    let mut c = TreeController::new(program, engine, cfg.seed, cfg.robots);
+    let mut trace = Trace::default();
+    let r = simulate(cfg, &mut c, &mut trace)?;
+    Ok((r, trace))
+}
+
+/// One tree on many seeds (`base` with each seed), in parallel; results in seed order,
+/// identical bits whatever the number of threads.
+pub fn run_batch<E: TickEngine + ?Sized>(
+    program: &Program,
+    engine: &E,
+    base: &RunConfig,
+    seeds: &[u64],
+) -> Vec<Result<RunResult, SimError>> {
+    seeds
+        .par_iter()
+        .map(|&s| run(program, engine, &base.with_seed(s)))
+        .collect()
+}
+
+/// Many trees × many seeds, in parallel over all (tree, seed) jobs; `out[t][s]` is tree t
+/// on seed s.
+pub fn run_grid<E: TickEngine + ?Sized>(
+    programs: &[Program],
+    engine: &E,
+    base: &RunConfig,
+    seeds: &[u64],
+) -> Vec<Vec<Result<RunResult, SimError>>> {
+    let jobs: Vec<(usize, u64)> = (0..programs.len())
+        .flat_map(|t| seeds.iter().map(move |&s| (t, s)))
+        .collect();
+    let flat: Vec<_> = jobs
+        .par_iter()
+        .map(|&(t, s)| run(&programs[t], engine, &base.with_seed(s)))
+        .collect();
+    let mut out: Vec<Vec<_>> = Vec::with_capacity(programs.len());
+    let mut it = flat.into_iter();
+    for _ in programs {
+        out.push(it.by_ref().take(seeds.len()).collect());
+    }
+    out
+}
+
+/// One robot in one tick of a trace.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceRow {
+    pub tick: u32,
+    pub robot: u32,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    /// Wheel speeds applied during this tick's motion, after noise (cm/s).
+    pub left_cm_s: f64,
+    pub right_cm_s: f64,
+    /// Signal the robot emitted in this tick's control step.
+    pub signal: u8,
+    /// The mission objective after this tick.
+    pub objective: f64,
+}
+
+/// Every robot's pose, wheels, signal and the running objective, per tick (tick 0 is the
+/// initial placement).
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub rows: Vec<TraceRow>,
+}
+
+impl Observer for Trace {
+    fn start(&mut self, w: &World) {
+        for i in 0..w.len() {
+            self.rows.push(TraceRow {
+                tick: 0,
+                robot: i as u32,
+                x: w.x[i],
+                y: w.y[i],
+                heading: w.theta[i],
+                left_cm_s: 0.0,
+                right_cm_s: 0.0,
+                signal: 0,
+                objective: 0.0,
+            });
+        }
+    }
+    fn tick(&mut self, tick: u32, w: &World, decided: &[Actuators], objective: f64) {
+        for i in 0..w.len() {
+            self.rows.push(TraceRow {
+                tick,
+                robot: i as u32,
+                x: w.x[i],
+                y: w.y[i],
+                heading: w.theta[i],
+                left_cm_s: w.wheel_l[i],
+                right_cm_s: w.wheel_r[i],
+                signal: decided[i].signal,
+                objective,
+            });
+        }
+    }
+}
+
+impl Trace {
+    /// CSV header of [`Trace::write_csv`].
+    pub const CSV_HEADER: &'static str =
+        "tick,robot,x,y,heading,left_cm_s,right_cm_s,signal,objective";
+
+    /// Writes the trace as CSV (header line, then one row per robot per tick).
+    pub fn write_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        writeln!(w, "{}", Self::CSV_HEADER)?;
+        for r in &self.rows {
+            writeln!(
+                w,
+                "{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{},{}",
+                r.tick,
+                r.robot,
+                r.x,
+                r.y,
+                r.heading,
+                r.left_cm_s,
+                r.right_cm_s,
+                r.signal,
+                r.objective
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,723 @@
+//! The swarm's state as flat arrays, and the phases of a tick that act on it.
+//!
+//! `World` holds the truth (poses, body velocities, applied wheel speeds, broadcast
+//! signals) in struct-of-arrays form, plus the scratch buffers the phases reuse so a tick
+//! allocates nothing. Each phase is a method over the whole swarm:
+//! [`World::act`] → [`World::integrate_and_collide`] → [`World::sense`]; the run loop in
+//! `run.rs` adds control and scoring between them.
+
+// Struct-of-arrays phases index several arrays by robot: range loops are the clear form.
+#![allow(clippy::needless_range_loop)]
+
+use crate::arena::{Arena, INTERWHEEL, ROBOT_RADIUS, WALL_NORMALS};
+use crate::grid::Grid;
+use crate::noise::NoiseModel;
+use crate::rng::{loss_threshold, message_lost, stream, stream_key, Purpose};
+use bt_runtime::{Actuators, RabPacket, RawSensors};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Control period (s): 10 ticks per second.
+pub const TICK: f64 = 0.1;
+/// Physics sub-steps per tick (ARGoS dynamics2d: 10 iterations per tick).
+pub const SUBSTEPS: usize = 10;
+/// Contact-projection passes per sub-step.
+pub const CONTACT_PASSES: usize = 4;
+/// Largest body acceleration (m/s²): dynamics2d's differential-steering joint force 1.5 N on
+/// the e-puck's 0.4 kg.
+pub const MAX_ACCEL: f64 = 1.5 / 0.4;
+/// Coulomb friction coefficient robot–wall (chipmunk multiplies the shapes' 0.7 and 1.0).
+pub const WALL_FRICTION: f64 = 0.7;
+/// Tolerance of the no-overlap invariant (m): centres closer than 2r − this overlap.
+pub const OVERLAP_TOL: f64 = 1e-9;
+
+/// Proximity ring: radius of the ray starts (m).
+pub const PROX_RING: f64 = 0.036;
+/// Proximity ray length (m).
+pub const PROX_RANGE: f64 = 0.05;
+/// Ray i points at 11.25° + 45°·i in the robot frame (ARGoS `AddSensorRing`, start π/16).
+pub const PROX_ANGLES_DEG: [f64; 8] =
+    [11.25, 56.25, 101.25, 146.25, 191.25, 236.25, 281.25, 326.25];
+/// Ground sensors' robot-frame offsets (m).
+pub const GROUND_OFFSETS: [(f64, f64); 3] = [(0.03, -0.009), (0.03, 0.0), (0.03, 0.009)];
+/// Range-and-bearing range (m, centre distance, strict).
+pub const RAB_RANGE: f64 = 0.7;
+/// Centre distance within which another robot may be hit by a proximity ray.
+const PROX_REACH: f64 = PROX_RING + PROX_RANGE + ROBOT_RADIUS;
+/// Pairs closer than this at sensing time are kept as contact candidates for the next
+/// tick's physics (enough for relative speeds up to 2·0.25 m/s).
+const NEAR: f64 = 2.0 * ROBOT_RADIUS + 0.05;
+
+/// The e-puck proximity curve: value for a hit at distance `d` from the ray start.
+#[inline]
+pub fn proximity_value(d: f64) -> f64 {
+    if d > PROX_RANGE {
+        return 0.0;
+    }
+    (298.701 * d * d - 36.8961 * d + 1.08212).clamp(0.0, 1.0)
+}
+
+/// Distance from a ray start `(ox, oy)` along unit `(ux, uy)` to a disc of radius r centred
+/// at `(cx, cy)`, if hit within `max_len`. A ray that starts inside the disc sees nothing
+/// (chipmunk's circle segment query).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn ray_disc(
+    ox: f64,
+    oy: f64,
+    ux: f64,
+    uy: f64,
+    cx: f64,
+    cy: f64,
+    r: f64,
+    max_len: f64,
+) -> Option<f64> {
+    let mx = ox - cx;
+    let my = oy - cy;
+    let c = mx * mx + my * my - r * r;
+    if c < 0.0 {
+        return None;
+    }
+    let b = mx * ux + my * uy;
+    if b > 0.0 {
+        return None; // pointing away
+    }
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = -b - disc.sqrt();
+    (t <= max_len).then_some(t)
+}
+
+/// The swarm's state (struct of arrays) and the scratch buffers of the phases.
+pub struct World {
+    pub arena: Arena,
+    pub noise: NoiseModel,
+    /// Centre positions (m) and headings (rad, CCW from +x).
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub theta: Vec<f64>,
+    /// Body velocity (m/s), persists across sub-steps and ticks (the joint's force limit).
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    /// Wheel speeds applied in the current tick, after noise (cm/s).
+    pub wheel_l: Vec<f64>,
+    pub wheel_r: Vec<f64>,
+    /// Signal each robot broadcasts in the current tick's packets.
+    pub signal: Vec<u8>,
+    /// What each robot senses, refilled by [`World::sense`].
+    pub sensors: Vec<RawSensors>,
+    grid: Grid,
+    /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
+    near_pairs: Vec<(u32, u32)>,
+    /// Message candidates (receiver, sender, distance) that survived the loss draw.
+    rab: Vec<(u32, u32, f64)>,
+    /// Per robot, per ray: closest hit distance this tick.
+    prox_dist: Vec<[f64; 8]>,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    old_x: Vec<f64>,
+    old_y: Vec<f64>,
+    bad: Vec<bool>,
+    sensor_rng: Vec<ChaCha8Rng>,
+    wheel_rng: Vec<ChaCha8Rng>,
+    loss_key: u64,
+    loss_threshold: u64,
+    ray_dirs: [(f64, f64); 8],
+}
+
+impl World {
+    /// A world with robots at the given poses (already checked by placement).
+    pub fn new(arena: Arena, noise: NoiseModel, seed: u64, poses: &[(f64, f64, f64)]) -> World {
+        let n = poses.len();
+        let ray_dirs = PROX_ANGLES_DEG.map(|a: f64| (a.to_radians().cos(), a.to_radians().sin()));
+        let mut w = World {
+            arena,
+            noise,
+            x: poses.iter().map(|p| p.0).collect(),
+            y: poses.iter().map(|p| p.1).collect(),
+            theta: poses.iter().map(|p| p.2).collect(),
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+            wheel_l: vec![0.0; n],
+            wheel_r: vec![0.0; n],
+            signal: vec![0; n],
+            sensors: vec![RawSensors::default(); n],
+            grid: Grid::new(arena.circumradius(), RAB_RANGE + ROBOT_RADIUS + 0.015),
+            near_pairs: Vec::new(),
+            rab: Vec::new(),
+            prox_dist: vec![[f64::INFINITY; 8]; n],
+            cos: vec![0.0; n],
+            sin: vec![0.0; n],
+            old_x: vec![0.0; n],
+            old_y: vec![0.0; n],
+            bad: vec![false; n],
+            sensor_rng: (0..n)
+                .map(|i| stream(seed, Purpose::SensorNoise, i as u64))
+                .collect(),
+            wheel_rng: (0..n)
+                .map(|i| stream(seed, Purpose::WheelNoise, i as u64))
+                .collect(),
+            loss_key: stream_key(seed, Purpose::RabLoss, 0),
+            loss_threshold: loss_threshold(noise.rab_loss),
+            ray_dirs,
+        };
+        w.index();
+        w
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Rebuilds the neighbour grid and the near-pair list from the current poses.
+    fn index(&mut self) {
+        self.grid.build(&self.x, &self.y);
+        self.near_pairs.clear();
+        let (x, y) = (&self.x, &self.y);
+        let near = &mut self.near_pairs;
+        self.grid
+            .for_each_pair(x, y, NEAR, |i, j, _| near.push((i, j)));
+    }
+
+    /// Act: the wheel speeds and signal decided by the last control step take effect,
+    /// with multiplicative Gaussian wheel noise drawn per wheel per tick.
+    pub fn act(&mut self, actuators: &[Actuators]) {
+        let sd = self.noise.wheels;
+        for (i, a) in actuators.iter().enumerate() {
+            let (mut l, mut r) = (a.left_cm_s, a.right_cm_s);
+            if sd > 0.0 {
+                let rng = &mut self.wheel_rng[i];
+                let nl: f64 = StandardNormal.sample(rng);
+                let nr: f64 = StandardNormal.sample(rng);
+                l += l * sd * nl;
+                r += r * sd * nr;
+            }
+            self.wheel_l[i] = l;
+            self.wheel_r[i] = r;
+            self.signal[i] = a.signal;
+        }
+    }
+
+    /// Integrate and resolve collisions over [`SUBSTEPS`] sub-steps.
+    ///
+    /// As in ARGoS dynamics2d, the target velocity is set once per tick from the heading
+    /// at the start of the tick (world frame), the target turning rate is (r − l)/0.053,
+    /// and the body follows the target linear velocity with at most [`MAX_ACCEL`].
+    /// After each sub-step's move, overlaps are removed by projection (see the crate doc),
+    /// and a sub-step that cannot be made valid is undone for the robots involved, so no
+    /// overlap is ever observable.
+    pub fn integrate_and_collide(&mut self) {
+        let n = self.len();
+        let dt = TICK / SUBSTEPS as f64;
+        let dv_max = MAX_ACCEL * dt;
+        // Targets of this tick, and the fastest any body can go, for the contact bound.
+        let mut vmax: f64 = 0.0;
+        let mut targets = Vec::with_capacity(n);
+        for i in 0..n {
+            let v = 0.005 * (self.wheel_l[i] + self.wheel_r[i]); // cm/s → m/s, mean
+            let w = 0.01 * (self.wheel_r[i] - self.wheel_l[i]) / INTERWHEEL;
+            let (s, c) = self.theta[i].sin_cos();
+            targets.push((v * c, v * s, w));
+            let body = (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt();
+            vmax = vmax.max(v.abs()).max(body);
+        }
+        let reach = 2.0 * ROBOT_RADIUS + 2.0 * vmax * TICK * 1.01 + 1e-6;
+        let mut pairs = std::mem::take(&mut self.near_pairs);
+        if reach > NEAR {
+            pairs.clear();
+            self.grid
+                .for_each_pair(&self.x, &self.y, reach, |i, j, _| pairs.push((i, j)));
+        }
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let ca = self.arena.centre_apothem;
+        for _ in 0..SUBSTEPS {
+            self.old_x.copy_from_slice(&self.x);
+            self.old_y.copy_from_slice(&self.y);
+            for i in 0..n {
+                let (tx, ty, w) = targets[i];
+                let mut dvx = tx - self.vx[i];
+                let mut dvy = ty - self.vy[i];
+                let dv2 = dvx * dvx + dvy * dvy;
+                if dv2 > dv_max * dv_max {
+                    let k = dv_max / dv2.sqrt();
+                    dvx *= k;
+                    dvy *= k;
+                }
+                self.vx[i] += dvx;
+                self.vy[i] += dvy;
+                self.x[i] += self.vx[i] * dt;
+                self.y[i] += self.vy[i] * dt;
+                self.theta[i] += w * dt;
+            }
+            for _ in 0..CONTACT_PASSES {
+                let mut any = false;
+                for &(i, j) in &pairs {
+                    let (i, j) = (i as usize, j as usize);
+                    let dx = self.x[j] - self.x[i];
+                    let dy = self.y[j] - self.y[i];
+                    let d2 = dx * dx + dy * dy;
+                    if d2 >= min_d * min_d {
+                        continue;
+                    }
+                    any = true;
+                    let d = d2.sqrt();
+                    let (nx, ny) = if d > 0.0 {
+                        (dx / d, dy / d)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    // Equal masses: each body gives way by half the overlap, as an
+                    // inelastic contact between two 0.4 kg discs does.
+                    let half = 0.5 * (min_d - d);
+                    self.x[i] -= nx * half;
+                    self.y[i] -= ny * half;
+                    self.x[j] += nx * half;
+                    self.y[j] += ny * half;
+                }
+                for i in 0..n {
+                    let (x, y) = (self.x[i], self.y[i]);
+                    if x * x + y * y <= ca * ca {
+                        continue;
+                    }
+                    for &(nx, ny) in WALL_NORMALS.iter() {
+                        let s = self.x[i] * nx + self.y[i] * ny - ca;
+                        if s <= 0.0 {
+                            continue;
+                        }
+                        any = true;
+                        self.x[i] -= s * nx;
+                        self.y[i] -= s * ny;
+                        // Coulomb friction: the tangential slide of this sub-step shrinks by
+                        // at most μ times the normal correction.
+                        let (tx, ty) = (-ny, nx);
+                        let slide =
+                            (self.x[i] - self.old_x[i]) * tx + (self.y[i] - self.old_y[i]) * ty;
+                        let cut = slide.abs().min(WALL_FRICTION * s) * slide.signum();
+                        self.x[i] -= cut * tx;
+                        self.y[i] -= cut * ty;
+                    }
+                }
+                if !any {
+                    break;
+                }
+            }
+            self.enforce_invariants(&pairs);
+            let inv_dt = 1.0 / dt;
+            for i in 0..n {
+                self.vx[i] = (self.x[i] - self.old_x[i]) * inv_dt;
+                self.vy[i] = (self.y[i] - self.old_y[i]) * inv_dt;
+            }
+        }
+        self.near_pairs = pairs;
+    }
+
+    /// Undo the sub-step for any robot left overlapping a wall or another robot, until none
+    /// is (the previous poses were valid, so this terminates in at most n rounds).
+    fn enforce_invariants(&mut self, pairs: &[(u32, u32)]) {
+        let n = self.len();
+        let lim = 2.0 * ROBOT_RADIUS - OVERLAP_TOL;
+        let ca2 = self.arena.centre_apothem * self.arena.centre_apothem;
+        for _ in 0..=n {
+            let mut changed = false;
+            for i in 0..n {
+                let (x, y) = (self.x[i], self.y[i]);
+                self.bad[i] = x * x + y * y > ca2 && self.arena.wall_excess(x, y) > OVERLAP_TOL;
+            }
+            for &(i, j) in pairs {
+                let (i, j) = (i as usize, j as usize);
+                let dx = self.x[j] - self.x[i];
+                let dy = self.y[j] - self.y[i];
+                if dx * dx + dy * dy < lim * lim {
+                    self.bad[i] = true;
+                    self.bad[j] = true;
+                }
+            }
+            for i in 0..n {
+                if self.bad[i] {
+                    if self.x[i] != self.old_x[i] || self.y[i] != self.old_y[i] {
+                        changed = true;
+                    }
+                    self.x[i] = self.old_x[i];
+                    self.y[i] = self.old_y[i];
+                    self.bad[i] = false;
+                }
+            }
+            if !changed {
+                return;
+            }
+        }
+    }
+
+    /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
+    /// mission's floor colour; `tick` keys the message-loss draws.
+    pub fn sense(&mut self, tick: u32, floor: &dyn Fn(f64, f64) -> f64) {
+        let n = self.len();
+        self.index();
+        for i in 0..n {
+            let (s, c) = self.theta[i].sin_cos();
+            self.sin[i] = s;
+            self.cos[i] = c;
+            self.prox_dist[i] = [f64::INFINITY; 8];
+            self.sensors[i].packets.clear();
+        }
+        // One pass over the pairs within RAB range: message candidates (loss drawn first,
+        // it is cheap and drops 85 %), and proximity candidates.
+        self.rab.clear();
+        {
+            let (x, y) = (&self.x, &self.y);
+            let key = self.loss_key;
+            let th = self.loss_threshold;
+            let rab = &mut self.rab;
+            let prox = &mut self.prox_dist;
+            let (cos, sin) = (&self.cos, &self.sin);
+            let dirs = &self.ray_dirs;
+            self.grid.for_each_pair(x, y, RAB_RANGE, |i, j, d2| {
+                let d = d2.sqrt();
+                if !message_lost(key, tick, i, j, th) {
+                    rab.push((j, i, d));
+                }
+                if !message_lost(key, tick, j, i, th) {
+                    rab.push((i, j, d));
+                }
+                if d < PROX_REACH {
+                    let (i, j) = (i as usize, j as usize);
+                    cast_rays(i, j, x, y, cos, sin, dirs, &mut prox[i]);
+                    cast_rays(j, i, x, y, cos, sin, dirs, &mut prox[j]);
+                }
+            });
+        }
+        // Walls, only for robots whose rays can reach them.
+        let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
+        for i in 0..n {
+            let (x, y) = (self.x[i], self.y[i]);
+            if x * x + y * y < wall_reach * wall_reach {
+                continue;
+            }
+            let (c, s) = (self.cos[i], self.sin[i]);
+            for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
+                let ux = c * dc - s * ds;
+                let uy = s * dc + c * ds;
+                if let Some(t) = self.arena.ray_to_walls(
+                    x + PROX_RING * ux,
+                    y + PROX_RING * uy,
+                    ux,
+                    uy,
+                    PROX_RANGE,
+                ) {
+                    let slot = &mut self.prox_dist[i][k];
+                    *slot = slot.min(t);
+                }
+            }
+        }
+        // Occlusion of the surviving messages, then packets in sender order.
+        for &(r, s, d) in &self.rab {
+            let (r, s) = (r as usize, s as usize);
+            if self.occluded(s, r) {
+                continue;
+            }
+            let dx = self.x[s] - self.x[r];
+            let dy = self.y[s] - self.y[r];
+            let (c, sn) = (self.cos[r], self.sin[r]);
+            let lx = c * dx + sn * dy;
+            let ly = -sn * dx + c * dy;
+            self.sensors[r].packets.push(RabPacket {
+                sender: s as u16,
+                range_cm: 100.0 * d - 2.0 * 100.0 * ROBOT_RADIUS,
+                bearing: ly.atan2(lx),
+                signal: self.signal[s],
+            });
+        }
+        let (pn, gn) = (self.noise.proximity, self.noise.ground);
+        for i in 0..n {
+            let sensors = &mut self.sensors[i];
+            sensors.packets.sort_unstable_by_key(|p| p.sender);
+            let rng = &mut self.sensor_rng[i];
+            for k in 0..8 {
+                let v = proximity_value(self.prox_dist[i][k]);
+                sensors.proximity[k] = add_uniform(v, pn, rng);
+            }
+            let (c, s) = (self.cos[i], self.sin[i]);
+            for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
+                let gx = self.x[i] + c * ox - s * oy;
+                let gy = self.y[i] + s * ox + c * oy;
+                sensors.ground[k] = add_uniform(floor(gx, gy), gn, rng);
+            }
+        }
+    }
+
+    /// Whether another robot's body blocks the line from sender `s` to receiver `r`.
+    /// Walls never do: the arena is convex and both centres lie inside it.
+    fn occluded(&self, s: usize, r: usize) -> bool {
+        let (ax, ay) = (self.x[s], self.y[s]);
+        let (bx, by) = (self.x[r], self.y[r]);
+        let (ex, ey) = (bx - ax, by - ay);
+        let len2 = ex * ex + ey * ey;
+        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        let (minx, maxx) = (ax.min(bx) - ROBOT_RADIUS, ax.max(bx) + ROBOT_RADIUS);
+        let (miny, maxy) = (ay.min(by) - ROBOT_RADIUS, ay.max(by) + ROBOT_RADIUS);
+        let mut hit = false;
+        self.grid.for_each_near(bx, by, |k| {
+            if hit || k == s || k == r {
+                return;
+            }
+            let (cx, cy) = (self.x[k], self.y[k]);
+            if cx < minx || cx > maxx || cy < miny || cy > maxy {
+                return;
+            }
+            let t = (((cx - ax) * ex + (cy - ay) * ey) / len2).clamp(0.0, 1.0);
+            let px = ax + t * ex - cx;
+            let py = ay + t * ey - cy;
+            if px * px + py * py < rr {
+                hit = true;
+            }
+        });
+        hit
+    }
+
+    /// True when no two robots overlap and every robot lies inside the arena (within
+    /// [`OVERLAP_TOL`]). Quadratic: for tests.
+    pub fn valid(&self) -> bool {
+        let n = self.len();
+        let lim = 2.0 * ROBOT_RADIUS - OVERLAP_TOL;
+        for i in 0..n {
+            if self.arena.wall_excess(self.x[i], self.y[i]) > OVERLAP_TOL {
+                return false;
+            }
+            for j in i + 1..n {
+                let dx = self.x[j] - self.x[i];
+                let dy = self.y[j] - self.y[i];
+                if dx * dx + dy * dy < lim * lim {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+#[inline]
+fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
+    if level <= 0.0 {
+        return v.clamp(0.0, 1.0);
+    }
+    let u: f64 = rng.random();
+    (v + level * (2.0 * u - 1.0)).clamp(0.0, 1.0)
+}
+
+/// Cast robot `i`'s 8 proximity rays at robot `j`'s body, keeping the closest hits.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn cast_rays(
+    i: usize,
+    j: usize,
+    x: &[f64],
+    y: &[f64],
+    cos: &[f64],
+    sin: &[f64],
+    dirs: &[(f64, f64); 8],
+    out: &mut [f64; 8],
+) {
+    let (c, s) = (cos[i], sin[i]);
+    for (k, &(dc, ds)) in dirs.iter().enumerate() {
+        let ux = c * dc - s * ds;
+        let uy = s * dc + c * ds;
+        let ox = x[i] + PROX_RING * ux;
+        let oy = y[i] + PROX_RING * uy;
+        if let Some(t) = ray_disc(ox, oy, ux, uy, x[j], y[j], ROBOT_RADIUS, PROX_RANGE) {
+            if t < out[k] {
+                out[k] = t;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::{BLACK, GREY};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    fn world(poses: &[(f64, f64, f64)]) -> World {
+        World::new(Arena::standard(), NoiseModel::none(), 1, poses)
+    }
+
+    fn grey(_: f64, _: f64) -> f64 {
+        GREY
+    }
+
+    #[test]
+    fn curve_matches_the_spec() {
+        assert_eq!(proximity_value(0.0), 1.0);
+        assert!((proximity_value(0.0186) - 0.5).abs() < 0.01);
+        assert_eq!(proximity_value(0.049), 0.0);
+        assert_eq!(proximity_value(0.06), 0.0);
+    }
+
+    #[test]
+    fn wall_two_cm_ahead_gives_the_curve_value() {
+        // Ray 0 (11.25°) points straight at the wall at x = 1.226; its start is 2 cm away.
+        let x0 = crate::arena::INNER_APOTHEM - PROX_RING - 0.02;
+        let mut w = world(&[(x0, 0.0, -11.25f64.to_radians())]);
+        w.sense(1, &grey);
+        let p = w.sensors[0].proximity;
+        assert!((p[0] - proximity_value(0.02)).abs() < 1e-12, "{p:?}");
+        // Ray 7 points at −45° from the wall normal, from a start 0.036·cos 45° further in x.
+        let c45 = 45f64.to_radians().cos();
+        let d7 = (crate::arena::INNER_APOTHEM - x0 - PROX_RING * c45) / c45;
+        assert!((p[7] - proximity_value(d7)).abs() < 1e-12);
+        // Rays pointing away see nothing.
+        assert_eq!(p[3], 0.0);
+        assert_eq!(p[4], 0.0);
+    }
+
+    #[test]
+    fn robot_two_cm_ahead_gives_the_curve_value() {
+        let h = -11.25f64.to_radians();
+        // Robot B's surface 2 cm from the start of A's ray 0, on that ray's line.
+        let dist = PROX_RING + 0.02 + ROBOT_RADIUS;
+        let mut w = world(&[(0.0, 0.0, h), (dist, 0.0, 0.0)]);
+        w.sense(1, &grey);
+        let p = w.sensors[0].proximity;
+        assert!((p[0] - proximity_value(0.02)).abs() < 1e-12, "{p:?}");
+        assert!(p[0] > 0.3);
+        assert_eq!(p[4], 0.0);
+    }
+
+    #[test]
+    fn messages_range_bearing_and_occlusion() {
+        // A at the origin facing +y; B 0.2 m to its right (+x); C behind B at 0.4 m.
+        let mut w = world(&[(0.0, 0.0, FRAC_PI_2), (0.2, 0.0, 0.0), (0.4, 0.0, PI)]);
+        w.signal = vec![1, 2, 3];
+        w.sense(1, &grey);
+        let a = &w.sensors[0].packets;
+        assert_eq!(a.len(), 1, "C is hidden behind B: {a:?}");
+        assert_eq!(a[0].sender, 1);
+        assert_eq!(a[0].signal, 2);
+        assert!((a[0].range_cm - 13.0).abs() < 1e-9);
+        assert!(
+            (a[0].bearing + FRAC_PI_2).abs() < 1e-12,
+            "B is on A's right"
+        );
+        let b = &w.sensors[1].packets;
+        assert_eq!(b.iter().map(|p| p.sender).collect::<Vec<_>>(), vec![0, 2]);
+        let c = &w.sensors[2].packets;
+        assert_eq!(c.len(), 1);
+        // C faces −x, so B (at −x of C) is straight ahead.
+        assert!(c[0].bearing.abs() < 1e-12);
+    }
+
+    #[test]
+    fn messages_stop_at_seventy_centimetres() {
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.699, 0.0, 0.0), (-0.7001, 0.0, 0.0)]);
+        w.sense(1, &grey);
+        let senders: Vec<u16> = w.sensors[0].packets.iter().map(|p| p.sender).collect();
+        assert_eq!(senders, vec![1]);
+    }
+
+    #[test]
+    fn message_loss_drops_the_expected_share() {
+        let mut poses = Vec::new();
+        for i in 0..5 {
+            for j in 0..4 {
+                poses.push((i as f64 * 0.12 - 0.24, j as f64 * 0.12, 0.0));
+            }
+        }
+        let mut w = World::new(Arena::standard(), NoiseModel::design(), 9, &poses);
+        let (mut got, mut all) = (0usize, 0usize);
+        let mut clean = world(&poses);
+        clean.sense(1, &grey);
+        let visible: usize = clean.sensors.iter().map(|s| s.packets.len()).sum();
+        for t in 1..=400 {
+            w.sense(t, &grey);
+            got += w.sensors.iter().map(|s| s.packets.len()).sum::<usize>();
+            all += visible;
+        }
+        let kept = got as f64 / all as f64;
+        assert!((kept - 0.15).abs() < 0.01, "kept {kept}");
+    }
+
+    #[test]
+    fn ground_sensors_read_the_floor_ahead() {
+        // Centre 4 cm left of the black disc's edge at (0.15, 0), facing it: the sensors
+        // are 3 cm ahead, so 1 cm outside... then 2 cm inside after moving.
+        let floor = |x: f64, y: f64| {
+            if x * x + y * y <= 0.15 * 0.15 {
+                BLACK
+            } else {
+                GREY
+            }
+        };
+        let mut w = world(&[(0.19, 0.0, PI)]);
+        w.sense(1, &floor);
+        assert_eq!(w.sensors[0].ground, [GREY; 3]);
+        let mut w = world(&[(0.17, 0.0, PI)]);
+        w.sense(1, &floor);
+        assert_eq!(w.sensors[0].ground, [BLACK; 3]);
+        // Noise stays in [0, 1].
+        let mut w = World::new(
+            Arena::standard(),
+            NoiseModel::design(),
+            3,
+            &[(0.17, 0.0, PI)],
+        );
+        for t in 0..100 {
+            w.sense(t, &floor);
+            assert!(w.sensors[0]
+                .ground
+                .iter()
+                .all(|&g| (0.0..=0.05).contains(&g)));
+            assert!(w.sensors[0]
+                .proximity
+                .iter()
+                .all(|&p| (0.0..=0.05).contains(&p)));
+        }
+    }
+
+    fn drive(w: &mut World, l: f64, r: f64, ticks: usize) {
+        let n = w.len();
+        for _ in 0..ticks {
+            w.act(&vec![
+                Actuators {
+                    left_cm_s: l,
+                    right_cm_s: r,
+                    signal: 0
+                };
+                n
+            ]);
+            w.integrate_and_collide();
+            w.sense(0, &grey);
+        }
+    }
+
+    #[test]
+    fn straight_and_spin_kinematics() {
+        let mut w = world(&[(0.0, 0.0, 0.0)]);
+        drive(&mut w, 12.0, 12.0, 10);
+        // 1 s at 0.12 m/s, minus the start-up lag of the 1.5 N joint (≈ 2 mm).
+        assert!((w.x[0] - 0.12).abs() < 0.003, "x = {}", w.x[0]);
+        assert!(w.y[0].abs() < 1e-12);
+        let mut w = world(&[(0.0, 0.0, 0.0)]);
+        drive(&mut w, -12.0, 12.0, 1);
+        let turn = 0.24 / INTERWHEEL * TICK;
+        assert!((w.theta[0] - turn).abs() < 1e-12, "{}", w.theta[0]);
+        assert!(w.x[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn wall_stops_a_robot_and_head_on_robots_do_not_overlap() {
+        let mut w = world(&[(1.1, 0.0, 0.0), (0.0, 0.0, 0.0), (0.2, 0.0, PI)]);
+        for _ in 0..50 {
+            drive(&mut w, 16.0, 16.0, 1);
+            assert!(w.valid());
+        }
+        assert!((w.x[0] - crate::arena::CENTRE_APOTHEM).abs() < 1e-6);
+        assert!(((w.x[2] - w.x[1]) - 2.0 * ROBOT_RADIUS).abs() < 1e-6);
+    }
+}
