@@ -231,6 +231,8 @@ pub struct IterationLog {
     pub experiments_used: u64,
     /// Why the race stopped.
     pub race_stop: String,
+    /// Instance-log entries seen so far (rows of irace's `experiments`).
+    pub instances_seen: usize,
     /// The elites after the race, best first.
     pub elites: Vec<EliteLog>,
 }
@@ -667,6 +669,7 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
                 experiments: race.used,
                 experiments_used: self.used_total,
                 race_stop: race.stop.clone(),
+                instances_seen: self.rows,
                 elites: elites.iter().map(|e| self.elite_log(e)).collect(),
             };
             self.obs.iteration(&log);

@@ -1,0 +1,68 @@
+//! The synthetic tuning task of the tests, run over several seeds: prints
+//! the true (noise-free) cost of the best configuration of each run, for a
+//! side-by-side comparison with R irace 3.5 on the same task.
+//!
+//! `cargo run --release -p irace --example synthetic -- [budget] [seeds]`
+
+use irace::{Configuration, Irace, Job, ParameterSpace, Scenario};
+
+fn true_cost(space: &ParameterSpace, c: &Configuration) -> f64 {
+    let algo = c.cat(space, "algo").unwrap();
+    let n = c.int(space, "n").unwrap() as f64;
+    let x = c.real(space, "x").unwrap();
+    let int_term = ((n - 42.0) / 20.0).powi(2);
+    match algo {
+        "a" => 1.0 + (x - 1.0).powi(2) + int_term,
+        "b" => (x + 2.0).powi(2) + 0.5 * (c.real(space, "y").unwrap() - 3.0).powi(2) + int_term,
+        _ => 2.0 + 0.5 * x.powi(2) + int_term,
+    }
+}
+
+/// Uniform in [-1, 1) from an integer (same formula as the R script).
+fn noise(k: u64) -> f64 {
+    let v = ((k as f64) * 12.9898).sin() * 43758.5453;
+    2.0 * (v - v.floor()) - 1.0
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let budget: u64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(1000);
+    let seeds: u64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(10);
+    let space = ParameterSpace::parse(
+        "algo \"--algo \" c (a, b, c)\nn \"--n \" i (1, 100)\nx \"--x \" r (-5.0, 5.0)\n\
+         y \"--y \" r (0.0, 10.0) | algo == \"b\"\n",
+    )
+    .unwrap();
+    let sc = Scenario {
+        instances: 100,
+        ..Scenario::new(budget)
+    };
+    let mut total = 0.0;
+    let t0 = std::time::Instant::now();
+    let mut exps = 0;
+    for seed in 1..=seeds {
+        let mut f = |jobs: &[Job<'_>]| -> Vec<f64> {
+            jobs.iter()
+                .map(|j| {
+                    true_cost(&space, j.configuration)
+                        + 0.5 * noise(j.instance as u64 + 1)
+                        + 0.3 * noise(j.seed)
+                })
+                .collect()
+        };
+        let res = Irace::new(&space, &sc).run(seed, &mut f).unwrap();
+        let tc = true_cost(&space, res.best());
+        exps += res.log.experiments_used;
+        total += tc;
+        println!(
+            "seed {seed}: true cost {tc:.4}  {:?}",
+            space.assignment(&res.best().values)
+        );
+    }
+    let dt = t0.elapsed().as_secs_f64();
+    println!(
+        "mean true cost {:.4} over {seeds} seeds; overhead {:.1} µs per experiment",
+        total / seeds as f64,
+        dt * 1e6 / exps as f64
+    );
+}
