@@ -4,5 +4,6 @@
 //! Architecture invariant: `viz` only draws; it computes no score and runs no simulation.
 //! Everything it shows is handed to it (a tree and its dead-node marks, a trace, a log).
 
+pub mod replay;
 pub mod report;
 pub mod tree;
