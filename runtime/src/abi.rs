@@ -140,9 +140,7 @@ pub unsafe extern "C" fn btc_bernoulli(robot: *mut Robot, p: f64) -> u8 {
 /// # Safety
 /// See the module documentation.
 pub unsafe extern "C" fn btc_receiving(robot: *const Robot, signal: u8) -> u8 {
-    robot
-        .as_ref()
-        .map_or(0, |r| (r.view.signal_matching_count(signal) > 0) as u8)
+    robot.as_ref().map_or(0, |r| r.view.receiving(signal) as u8)
 }
 
 /// Distinct senders heard this tick.

@@ -97,15 +97,16 @@ pub fn bernoulli(rng: &mut ChaCha8Rng, p: f64) -> bool {
 
 /// `WheelsFromVector(v)`: full speed on the outer wheel, cos(angle) (at least −0.5) on the
 /// inner one, then scaled so the faster wheel runs at `max_speed`.
+///
+/// Without trigonometry: with a = angle(v) in [0, 2π), a ∈ (0, π) exactly when y > 0, and
+/// cos a = x/|v|. The zero vector (never passed by the modules) goes straight ahead.
 pub fn wheels_from_vector(v: Vec2, max_speed: f64) -> (f64, f64) {
-    let mut a = v.angle();
-    if a < 0.0 {
-        a += 2.0 * PI;
-    }
-    let (left, right) = if a > 0.0 && a < PI {
-        ((a.cos()).max(-0.5), 1.0)
+    let length = v.length();
+    let cos = if length > 0.0 { v.x / length } else { 1.0 };
+    let (left, right) = if v.y > 0.0 {
+        (cos.max(-0.5), 1.0)
     } else {
-        (1.0, (a.cos()).max(-0.5))
+        (1.0, cos.max(-0.5))
     };
     let scale = max_speed / left.abs().max(right.abs());
     (left * scale, right * scale)
@@ -160,7 +161,7 @@ pub fn condition(module: &Module, view: &View, rng: &mut ChaCha8Rng, profile: &P
             bernoulli(rng, 1.0 - q)
         }
         Module::FixedProbability { beta } => bernoulli(rng, beta),
-        Module::ReceivingSignal { signal } => view.signal_matching_count(signal) > 0,
+        Module::ReceivingSignal { signal } => view.receiving(signal),
         _ => false,
     }
 }
@@ -216,18 +217,14 @@ pub fn action(
             dmin,
             alpha,
         } => {
-            if view.signal_matching_count(signal) == 0 {
+            let averaged = !profile.unaveraged_centre_of_mass;
+            let (n, a, com) = view.signal_matching_summary(alpha, signal, averaged);
+            if n == 0 {
                 return Status::Failure;
             }
-            let averaged = !profile.unaveraged_centre_of_mass;
-            if view
-                .signal_matching_centre_of_mass(signal, averaged)
-                .length()
-                <= dmin
-            {
+            if com.length() <= dmin {
                 return Status::Success;
             }
-            let a = view.attraction_to_signal_matching(alpha, signal);
             if a.length() == 0.0 {
                 out.stop();
             } else {
@@ -246,7 +243,7 @@ pub fn action(
             }
             // Succeeded() emits first, then looks for the answer.
             out.emit(signal);
-            if view.signal_matching_count(signal) > 0 {
+            if view.receiving(signal) {
                 state.wait = 0;
                 return Status::Success;
             }

@@ -82,7 +82,7 @@ impl Vec2 {
         }
     }
     pub fn length(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
     /// The angle in (−π, π]; 0 for the zero vector.
     pub fn angle(self) -> f64 {
@@ -129,6 +129,10 @@ pub struct Message {
     pub bearing: f64,
     /// The sender's signal (0 = none).
     pub signal: u8,
+    /// (cos, sin) of the bearing, computed once on receipt: every derived vector is a sum
+    /// of `length · unit`, the same bits as `Vec2::polar(length, bearing)` without a
+    /// `sin_cos` per message per query.
+    pub unit: Vec2,
 }
 
 /// Whether a message signal answers a query (`SIGNAL_ANY` = any non-zero signal).
@@ -144,7 +148,8 @@ pub fn signal_matches(message: u8, query: u8) -> bool {
 /// The robot's view (DAO). All fields are derived from raw readings only.
 #[derive(Clone, Debug)]
 pub struct View {
-    proximity_angles: [f64; PROXIMITY_SENSORS],
+    /// (cos, sin) of each proximity sensor's angle for this profile.
+    proximity_units: [Vec2; PROXIMITY_SENSORS],
     ground_window: [[f64; GROUND_SENSORS]; GROUND_WINDOW],
     /// Triples received so far, capped at the window.
     ground_filled: usize,
@@ -152,7 +157,10 @@ pub struct View {
     ground_next: usize,
     ground: f64,
     proximity_value: f64,
-    proximity_angle: f64,
+    /// The raw sum Σ polar(value_i, angle_i), whose angle is the proximity angle.
+    proximity_sum: Vec2,
+    /// polar(Value, Angle), kept so the modules need no trigonometry.
+    proximity_vector: Vec2,
     neighbours: u32,
     messages: VecDeque<Message>,
     clock: u32,
@@ -162,17 +170,21 @@ impl View {
     /// An empty view: no readings yet, ground 0.5, no messages, clock 0.
     pub fn new(profile: &Profile) -> View {
         View {
-            proximity_angles: if profile.control_interface_proximity_angles {
-                PROXIMITY_CONTROL_INTERFACE_ANGLES
-            } else {
-                PROXIMITY_RAY_ANGLES
+            proximity_units: {
+                let angles = if profile.control_interface_proximity_angles {
+                    PROXIMITY_CONTROL_INTERFACE_ANGLES
+                } else {
+                    PROXIMITY_RAY_ANGLES
+                };
+                angles.map(|a| Vec2::polar(1.0, a))
             },
             ground_window: [[0.0; GROUND_SENSORS]; GROUND_WINDOW],
             ground_filled: 0,
             ground_next: 0,
             ground: 0.5,
             proximity_value: 0.0,
-            proximity_angle: 0.0,
+            proximity_sum: Vec2::ZERO,
+            proximity_vector: Vec2::ZERO,
             neighbours: 0,
             messages: VecDeque::with_capacity(64),
             clock: 0,
@@ -209,6 +221,7 @@ impl View {
                 range_cm: p.range_cm,
                 bearing: p.bearing,
                 signal: p.signal,
+                unit: Vec2::polar(1.0, p.bearing),
             });
         }
         self.neighbours = (self.messages.len() - first_new) as u32;
@@ -241,11 +254,17 @@ impl View {
 
     fn aggregate_proximity(&mut self, values: &[f64; PROXIMITY_SENSORS]) {
         let mut v = Vec2::ZERO;
-        for (value, angle) in values.iter().zip(&self.proximity_angles) {
-            v = v + Vec2::polar(*value, *angle);
+        for (value, unit) in values.iter().zip(&self.proximity_units) {
+            v = v + unit.scale(*value);
         }
-        self.proximity_value = v.length().min(1.0);
-        self.proximity_angle = v.angle();
+        let length = v.length();
+        self.proximity_value = length.min(1.0);
+        self.proximity_sum = v;
+        self.proximity_vector = if length > 1.0 {
+            v.scale(1.0 / length)
+        } else {
+            v
+        };
     }
 
     /// The filtered ground reading: 0.0 (black), 0.5 (grey) or 1.0 (white).
@@ -261,12 +280,13 @@ impl View {
     /// The aggregated proximity angle in (−π, π].
     #[inline]
     pub fn proximity_angle(&self) -> f64 {
-        self.proximity_angle
+        // Computed on demand: only exploration's obstacle test needs it.
+        self.proximity_sum.angle()
     }
     /// The aggregated proximity as a vector, polar(Value, Angle).
     #[inline]
     pub fn proximity(&self) -> Vec2 {
-        Vec2::polar(self.proximity_value, self.proximity_angle)
+        self.proximity_vector
     }
     /// Distinct senders heard this tick (single tick, after loss; not buffered).
     #[inline]
@@ -286,14 +306,47 @@ impl View {
     /// `ObstacleInFront()`: Value ≥ 0.5 and Angle within [−π/2, π/2].
     #[inline]
     pub fn obstacle_in_front(&self) -> bool {
-        self.proximity_value >= 0.5 && self.proximity_angle.abs() <= PI / 2.0
+        self.proximity_value >= 0.5 && self.proximity_angle().abs() <= PI / 2.0
     }
 
     /// `AttractionToNeighbours(α)`: Σ polar(α/(1+range), bearing) over the buffer.
     pub fn attraction_to_neighbours(&self, alpha: f64) -> Vec2 {
         self.messages.iter().fold(Vec2::ZERO, |acc, m| {
-            acc + Vec2::polar(alpha / (1.0 + m.range_cm), m.bearing)
+            acc + m.unit.scale(alpha / (1.0 + m.range_cm))
         })
+    }
+
+    /// Whether any buffered message matches (`NumberSignalMatching(s) > 0`).
+    #[inline]
+    pub fn receiving(&self, signal: u8) -> bool {
+        self.messages
+            .iter()
+            .any(|m| signal_matches(m.signal, signal))
+    }
+
+    /// One pass over the matching messages: their number, the attraction
+    /// `AttractionToSignalMatching(α, s)` and the centre of mass (averaged or summed as in
+    /// [`View::signal_matching_centre_of_mass`]). Meeting needs all three every tick.
+    pub fn signal_matching_summary(
+        &self,
+        alpha: f64,
+        signal: u8,
+        averaged: bool,
+    ) -> (u32, Vec2, Vec2) {
+        let (mut n, mut attraction, mut com) = (0u32, Vec2::ZERO, Vec2::ZERO);
+        for m in self
+            .messages
+            .iter()
+            .filter(|m| signal_matches(m.signal, signal))
+        {
+            n += 1;
+            attraction = attraction + m.unit.scale(alpha / (1.0 + m.range_cm));
+            com = com + m.unit.scale(m.range_cm);
+        }
+        if averaged && n > 0 {
+            com = com.scale(1.0 / n as f64);
+        }
+        (n, attraction, com)
     }
 
     /// `NumberSignalMatching(s)`: buffered messages (not robots) whose signal matches.
@@ -310,7 +363,7 @@ impl View {
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
             .fold(Vec2::ZERO, |acc, m| {
-                acc + Vec2::polar(alpha / (1.0 + m.range_cm), m.bearing)
+                acc + m.unit.scale(alpha / (1.0 + m.range_cm))
             })
     }
 
@@ -322,7 +375,7 @@ impl View {
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
             .fold((Vec2::ZERO, 0u32), |(acc, n), m| {
-                (acc + Vec2::polar(m.range_cm, m.bearing), n + 1)
+                (acc + m.unit.scale(m.range_cm), n + 1)
             });
         if averaged && n > 0 {
             sum.scale(1.0 / n as f64)
