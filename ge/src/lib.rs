@@ -20,6 +20,7 @@
 //!   is one batch per generation, so thread count cannot change the result.
 //! - The budget (simulation runs) is never exceeded.
 
+mod budget;
 pub mod grammar;
 pub mod mapper;
 pub mod ops;

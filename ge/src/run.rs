@@ -18,12 +18,14 @@
 //! children cost nothing; identical trees in one generation are evaluated once (the
 //! simulation is a pure function of tree and seed). When the budget cannot pay for the
 //! whole generation, the children it can pay for are evaluated and the rest dropped, and
-//! the run ends; the budget is never exceeded.
+//! the run ends; the budget is never exceeded. When the evaluator keeps its own budget of
+//! simulations actually run (bt-eval's cache), that one governs (see `budget.rs`).
 
+use crate::budget;
 use crate::grammar::{Grammar, GrammarError};
 use crate::mapper::{Invalid, MapLimits, Scratch};
 use crate::ops;
-use bt_eval::{Evaluator, Job};
+use bt_eval::Evaluator;
 use bt_grammar::Tree;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -117,6 +119,7 @@ pub struct GenerationReport {
     /// Mean fitness of this generation's evaluated individuals.
     pub generation_mean: Option<f64>,
     /// Best fitness so far and its tree (canonical one-line text).
+    #[serde(with = "budget::fitness_serde")]
     pub best_fitness: f64,
     pub best_tree: String,
     /// Mean used codons and mean genome length of the new population.
@@ -131,6 +134,7 @@ pub struct GeResult {
     pub best: Tree,
     /// The best tree's canonical text.
     pub best_text: String,
+    #[serde(with = "budget::fitness_serde")]
     pub best_fitness: f64,
     /// Generations run after the initial population.
     pub generations: usize,
@@ -226,9 +230,12 @@ pub struct GeCheckpoint {
     pub rng_word_pos: u128,
     pub seed_rng_word_pos: u128,
     /// Genomes and fitnesses of the population (the mapping is recomputed on resume).
+    #[serde(with = "budget::pairs_serde")]
     pub population: Vec<(Vec<u32>, f64)>,
-    pub best: Option<(String, f64)>,
+    #[serde(with = "budget::pairs_serde")]
+    pub best: Vec<(String, f64)>,
     pub fixed_seeds: Vec<u64>,
+    #[serde(with = "budget::pairs_serde")]
     pub memo: Vec<(String, f64)>,
     pub log: Vec<GenerationReport>,
 }
@@ -511,7 +518,6 @@ impl GeRun {
                 .collect(),
         };
         let n_seeds = seeds.len() as u64;
-        let affordable = ((self.cfg.budget - self.runs_used) / n_seeds) as usize;
         let mut stats = EvalStats::default();
         // Distinct trees in order of first appearance; an individual points at its tree.
         let mut distinct: Vec<Arc<(Tree, String)>> = Vec::new();
@@ -532,31 +538,28 @@ impl GeRun {
                 slot[i] = Some(d);
                 continue;
             }
-            if distinct.len() == affordable {
-                ind.fitness = f64::NAN;
-                stats.unaffordable += 1;
-                continue;
-            }
             index.insert(t.1.clone(), distinct.len());
             slot[i] = Some(distinct.len());
             distinct.push(t.clone());
         }
-        let jobs: Vec<Job<'_>> = distinct
-            .iter()
-            .flat_map(|t| seeds.iter().map(move |&seed| Job { tree: &t.0, seed }))
-            .collect();
-        let objectives = if jobs.is_empty() {
-            Vec::new()
-        } else {
-            ev.evaluate(&jobs)
-        };
-        let fits: Vec<f64> = (0..distinct.len())
-            .map(|d| mean_objective(objectives.get(d * seeds.len()..(d + 1) * seeds.len())))
+        let trees: Vec<&Tree> = distinct.iter().map(|t| &t.0).collect();
+        let own_left = self.cfg.budget.saturating_sub(self.runs_used);
+        let (objectives, paid) = budget::pay(ev, &trees, &seeds, own_left);
+        let fits: Vec<f64> = (0..paid)
+            .map(|d| budget::mean_objective(objectives.get(d * seeds.len()..(d + 1) * seeds.len())))
             .collect();
         for (i, ind) in inds.iter_mut().enumerate() {
-            if let Some(d) = slot[i] {
-                ind.fitness = fits[d];
-                stats.evaluated += 1;
+            match slot[i] {
+                Some(d) if d < paid => {
+                    ind.fitness = fits[d];
+                    stats.evaluated += 1;
+                }
+                Some(_) => {
+                    // The budget could not pay for this tree: it is dropped.
+                    ind.fitness = f64::NAN;
+                    stats.unaffordable += 1;
+                }
+                None => {}
             }
         }
         if self.cfg.seed_schedule == SeedSchedule::Fixed {
@@ -564,10 +567,16 @@ impl GeRun {
                 self.memo.insert(t.1.clone(), f);
             }
         }
-        stats.distinct = distinct.len();
-        stats.runs = distinct.len() as u64 * n_seeds;
+        stats.distinct = paid;
+        stats.runs = paid as u64 * n_seeds;
         self.runs_used += stats.runs;
-        if stats.unaffordable > 0 {
+        if paid < distinct.len()
+            || !budget::can_pay(
+                ev,
+                seeds.len(),
+                self.cfg.budget.saturating_sub(self.runs_used),
+            )
+        {
             self.finished = true;
         }
         let mut gen_best: Option<f64> = None;
@@ -635,7 +644,7 @@ impl GeRun {
                 .iter()
                 .map(|i| (i.genome.clone(), i.fitness))
                 .collect(),
-            best: self.best.as_ref().map(|(t, f)| (t.1.clone(), *f)),
+            best: self.best.iter().map(|(t, f)| (t.1.clone(), *f)).collect(),
             fixed_seeds: self.fixed_seeds.clone(),
             memo: {
                 let mut m: Vec<(String, f64)> =
@@ -664,7 +673,7 @@ impl GeRun {
             ind.fitness = *fitness;
             run.population.push(ind);
         }
-        if let Some((text, f)) = &ck.best {
+        if let Some((text, f)) = ck.best.first() {
             let t = check_phenotype(text)
                 .map_err(|m| GeError::Config(format!("checkpoint's best tree: {m}")))?;
             run.best = Some((t, *f));
@@ -682,17 +691,6 @@ struct EvalStats {
     runs: u64,
     generation_best: Option<f64>,
     generation_mean: Option<f64>,
-}
-
-/// The mean of a tree's objectives; NaN objectives or a short answer give the worst
-/// fitness, so a misbehaving evaluator cannot crash or stall the run.
-fn mean_objective(objs: Option<&[f64]>) -> f64 {
-    match objs {
-        Some(o) if !o.is_empty() && o.iter().all(|v| !v.is_nan()) => {
-            o.iter().sum::<f64>() / o.len() as f64
-        }
-        _ => f64::NEG_INFINITY,
-    }
 }
 
 /// Best first; stable, so ties keep their order (as PonyGE2's sort). NaN sorts last.
@@ -741,4 +739,215 @@ pub fn run(
         }
     }
     r.result()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bt_eval::FnEvaluator;
+    use bt_grammar::LeafKind;
+    use std::collections::HashSet;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    /// Synthetic objective: distinct modules (at most 8), plus a little seed-dependent
+    /// noise so that seeds matter.
+    fn distinct_modules(t: &Tree, seed: u64) -> f64 {
+        let m: HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
+        m.len() as f64 + (seed % 7) as f64 * 0.01
+    }
+
+    fn small(budget: u64) -> GeConfig {
+        GeConfig {
+            population: 30,
+            seeds_per_evaluation: 2,
+            budget,
+            ..GeConfig::default()
+        }
+    }
+
+    #[test]
+    fn same_seed_same_log_other_seed_other_log() {
+        let ev = FnEvaluator(distinct_modules);
+        let a = run(&small(3000), &ev, 11, |_| Control::Continue).unwrap();
+        let b = run(&small(3000), &ev, 11, |_| Control::Continue).unwrap();
+        let c = run(&small(3000), &ev, 12, |_| Control::Continue).unwrap();
+        assert_eq!(a.log, b.log);
+        assert_eq!(a.best_text, b.best_text);
+        assert_ne!(a.log, c.log);
+    }
+
+    #[test]
+    fn budget_is_never_exceeded_and_nearly_spent() {
+        for (budget, seeds) in [(60, 2), (1000, 3), (1237, 3), (777, 10)] {
+            let calls = AtomicU64::new(0);
+            let ev = FnEvaluator(|t: &Tree, s: u64| {
+                calls.fetch_add(1, Ordering::Relaxed);
+                distinct_modules(t, s)
+            });
+            let cfg = GeConfig {
+                seeds_per_evaluation: seeds,
+                ..small(budget)
+            };
+            let r = run(&cfg, &ev, 3, |_| Control::Continue).unwrap();
+            let used = calls.load(Ordering::Relaxed);
+            assert_eq!(used, r.runs_used, "runs are counted as they are requested");
+            assert!(used <= budget, "{used} > {budget}");
+            assert!(
+                budget - used < seeds as u64,
+                "budget {budget} left {}",
+                budget - used
+            );
+            let total: u64 = r.log.iter().map(|g| g.runs).sum();
+            assert_eq!(total, used);
+        }
+    }
+
+    #[test]
+    fn the_evaluators_own_budget_governs_and_cache_hits_are_free() {
+        let ev = bt_eval::CachedEvaluator::new(FnEvaluator(distinct_modules)).with_budget(2000);
+        let cfg = GeConfig {
+            seed_schedule: SeedSchedule::FreshPerGeneration,
+            ..small(2000)
+        };
+        let r = run(&cfg, &ev, 5, |_| Control::Continue).unwrap();
+        let st = ev.stats();
+        assert!(st.simulations_run <= 2000);
+        assert!(ev.remaining().unwrap() < 2);
+        assert!(r.runs_used >= st.simulations_run);
+    }
+
+    #[test]
+    fn improves_over_generations() {
+        let ev = FnEvaluator(distinct_modules);
+        let cfg = GeConfig {
+            seeds_per_evaluation: 1,
+            budget: 100 * 60,
+            ..GeConfig::default()
+        };
+        let r = run(&cfg, &ev, 1, |_| Control::Continue).unwrap();
+        let first = &r.log[0];
+        let last = r.log.last().unwrap();
+        assert!(r.generations >= 40, "{}", r.generations);
+        assert!(
+            r.best_fitness >= first.generation_best.unwrap() + 1.0,
+            "{} vs {:?}",
+            r.best_fitness,
+            first.generation_best
+        );
+        assert!(last.generation_mean.unwrap() > first.generation_mean.unwrap() + 1.0);
+        // the best tree is a valid Cedrata tree with its fitness' distinct modules
+        let (a, c) = r.best.leaf_counts();
+        assert!(a <= 4 && c <= 4);
+        assert!(r.best_fitness.floor() >= 7.0, "{}", r.best_fitness);
+        assert!(bt_grammar::parse_and_check(&r.best_text).is_ok());
+        let _ = LeafKind::Action;
+    }
+
+    #[test]
+    fn checkpoint_resumes_bit_for_bit() {
+        let ev = FnEvaluator(distinct_modules);
+        let cfg = small(2500);
+        let full = run(&cfg, &ev, 8, |_| Control::Continue).unwrap();
+        let mut r = GeRun::new(&cfg, 8).unwrap();
+        for _ in 0..4 {
+            r.step(&ev);
+        }
+        let json = serde_json::to_string(&r.checkpoint()).unwrap();
+        let ck: GeCheckpoint = serde_json::from_str(&json).unwrap();
+        let mut r2 = GeRun::resume(&ck).unwrap();
+        while r2.step(&ev).is_some() {}
+        let resumed = r2.result().unwrap();
+        assert_eq!(resumed.log, full.log);
+        assert_eq!(resumed.best_text, full.best_text);
+    }
+
+    #[test]
+    fn fixed_seeds_never_pay_twice_for_a_tree() {
+        let calls = AtomicU64::new(0);
+        let ev = FnEvaluator(|t: &Tree, s: u64| {
+            calls.fetch_add(1, Ordering::Relaxed);
+            distinct_modules(t, s)
+        });
+        let cfg = GeConfig {
+            seed_schedule: SeedSchedule::Fixed,
+            max_generations: Some(30),
+            ..small(1_000_000)
+        };
+        let r = run(&cfg, &ev, 2, |_| Control::Continue).unwrap();
+        let evaluated: usize = r.log.iter().map(|g| g.evaluated).sum();
+        let paid = calls.load(Ordering::Relaxed) as usize / 2;
+        assert!(
+            paid < evaluated,
+            "memo hits are free: {paid} vs {evaluated}"
+        );
+        assert_eq!(r.generations, 30);
+    }
+
+    #[test]
+    fn mostly_invalid_populations_do_not_stop_the_run() {
+        // Genomes cut to 6 codons cannot finish a tree: nearly every child is invalid.
+        let ev = FnEvaluator(distinct_modules);
+        let cfg = GeConfig {
+            max_genome_length: Some(6),
+            max_generations: Some(20),
+            ..small(100_000)
+        };
+        let r = run(&cfg, &ev, 4, |_| Control::Continue).unwrap();
+        assert_eq!(r.generations, 20);
+        let late = &r.log[5];
+        assert!(late.invalid * 2 > cfg.population, "{late:?}");
+        // an evaluator that answers NaN gives the worst fitness, no crash
+        let nan = FnEvaluator(|_: &Tree, _: u64| f64::NAN);
+        let r = run(&small(500), &nan, 4, |_| Control::Continue).unwrap();
+        assert_eq!(r.best_fitness, f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn the_hook_can_stop_the_run() {
+        let ev = FnEvaluator(distinct_modules);
+        let mut seen = 0;
+        let r = run(&small(1_000_000), &ev, 1, |g| {
+            seen += 1;
+            if g.generation == 3 {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        })
+        .unwrap();
+        assert_eq!(seen, 4);
+        assert_eq!(r.generations, 3);
+    }
+
+    #[test]
+    fn bad_configurations_are_errors() {
+        let bad = [
+            GeConfig {
+                population: 1,
+                ..small(100)
+            },
+            GeConfig {
+                elites: 30,
+                ..small(100)
+            },
+            GeConfig {
+                p_crossover: 1.5,
+                ..small(100)
+            },
+            GeConfig {
+                seeds_per_evaluation: 0,
+                ..small(100)
+            },
+            GeConfig {
+                budget: 1,
+                ..small(100)
+            },
+        ];
+        for cfg in bad {
+            assert!(
+                matches!(GeRun::new(&cfg, 0), Err(GeError::Config(_))),
+                "{cfg:?}"
+            );
+        }
+    }
 }
