@@ -33,7 +33,6 @@ use crate::view::{Vec2, View};
 use crate::Profile;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use std::f64::consts::PI;
 
 /// Obstacle-avoidance gain of grouping and meeting (AutoMoDe code; the paper says 5).
 pub const ATTRACTION_AVOIDANCE_GAIN: f64 = 6.0;
@@ -304,6 +303,7 @@ fn exploration_step(
 mod tests {
     use super::*;
     use rand::SeedableRng;
+    use std::f64::consts::PI;
 
     #[test]
     fn wheels_from_vector_turns_toward_the_target() {
