@@ -343,7 +343,8 @@ fn ttest(block: &Block<'_>, alpha: f64, adjust: Adjust) -> TestOutcome {
         Adjust::Bonferroni => p.iter().map(|v| (v * k as f64).min(1.0)).collect(),
         Adjust::Holm => holm(&p),
     };
-    let alive = p.iter().map(|&v| !(v < alpha)).collect();
+    // NaN p-values never eliminate.
+    let alive = p.iter().map(|&v| v >= alpha || v.is_nan()).collect();
     let p_value = p.iter().cloned().fold(f64::INFINITY, f64::min);
     TestOutcome {
         alive,

@@ -86,7 +86,7 @@ impl Rng {
     /// irace uses) chooses them. A non-positive or non-finite `sd` gives the
     /// mean clamped to the interval.
     pub(crate) fn truncated_normal(&mut self, mean: f64, sd: f64, lower: f64, upper: f64) -> f64 {
-        if !(sd > 0.0) || !sd.is_finite() || !mean.is_finite() {
+        if sd <= 0.0 || !sd.is_finite() || !mean.is_finite() {
             return mean.clamp(lower, upper);
         }
         let a = (lower - mean) / sd;

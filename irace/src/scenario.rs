@@ -107,7 +107,7 @@ impl Scenario {
         if self.each_test == 0 {
             return Err("eachTest must be positive".into());
         }
-        if self.first_test % self.each_test != 0 {
+        if !self.first_test.is_multiple_of(self.each_test) {
             return Err("firstTest must be a multiple of eachTest".into());
         }
         if !(self.confidence > 0.0 && self.confidence < 1.0) {

@@ -290,7 +290,7 @@ pub fn t_quantile(p: f64, df: f64) -> f64 {
         }
         let step = f / t_pdf(t, df); // upper'(t) = -pdf
         let mut next = t + step;
-        if !(next > lo && next < hi) || !next.is_finite() {
+        if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
         if (next - t).abs() <= 4.0 * EPS * t.abs() || hi - lo <= 4.0 * EPS * hi {
@@ -394,7 +394,7 @@ pub struct Wilcoxon {
 /// is the median of the Walsh averages in the exact case and the root of
 /// the standardised statistic found by `uniroot(tol = 1e-4)` otherwise).
 pub fn wilcoxon_paired(d: &[f64]) -> Wilcoxon {
-    let zeroes = d.iter().any(|&v| v == 0.0);
+    let zeroes = d.contains(&0.0);
     let x: Vec<f64> = d.iter().copied().filter(|&v| v != 0.0).collect();
     let n = x.len();
     let nf = n as f64;
@@ -590,6 +590,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn against_r_values() {
         // Values printed by R 4.2.2 with `options(digits = 17)`.
         assert!(close(chisq_sf(3.0, 2.0), 0.22313016014842982, 1e-13));
@@ -629,6 +630,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn wilcoxon_matches_r_with_ties_and_zeros() {
         // `wilcox.test(x, y, paired = TRUE, conf.int = TRUE)` in R 4.2.2 on
         // rounded normal samples: exact (case 1), normal approximation with

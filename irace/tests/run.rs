@@ -436,3 +436,100 @@ algo == "b" & n < 3
         ["--algo c d", "-n 5", "--lr=0.001", "--x 1.25", "--f on"]
     );
 }
+
+#[test]
+fn a_killed_run_resumes_by_replay_to_the_same_result() {
+    use irace::{EvalError, Record, Replay};
+    let space = bench_space();
+    let cost = |j: &Job<'_>| true_cost(&space, j.configuration) + 0.3 * hash_noise(j.seed, 2);
+    let sc = scenario(1500);
+    // Uninterrupted run.
+    let mut total_batches = 0usize;
+    let mut plain = |jobs: &[Job<'_>]| -> Vec<f64> {
+        total_batches += 1;
+        jobs.iter().map(cost).collect()
+    };
+    let full = Irace::new(&space, &sc).run(9, &mut plain).unwrap();
+    assert!(total_batches > 20);
+    for kill_after in [1usize, 7, total_batches / 2, total_batches - 1] {
+        // A run "killed" after `kill_after` batches; its records were saved
+        // batch by batch.
+        let mut saved: Vec<Record> = Vec::new();
+        {
+            let mut batches = 0;
+            let dying = |jobs: &[Job<'_>]| -> Result<Vec<f64>, EvalError> {
+                batches += 1;
+                if batches > kill_after {
+                    return Err(EvalError("killed".into()));
+                }
+                Ok(jobs.iter().map(cost).collect())
+            };
+            struct F<G>(G);
+            impl<G: FnMut(&[Job<'_>]) -> Result<Vec<f64>, EvalError>> irace::Evaluator for F<G> {
+                fn evaluate(&mut self, jobs: &[Job<'_>]) -> Result<Vec<f64>, EvalError> {
+                    (self.0)(jobs)
+                }
+            }
+            let mut ev = Replay::new(F(dying), vec![]).with_sink(|r: &[Record]| {
+                saved.extend_from_slice(r);
+                Ok(())
+            });
+            let err = Irace::new(&space, &sc).run(9, &mut ev).err();
+            assert!(
+                matches!(err, Some(irace::IraceError::Evaluator(_))),
+                "kill after {kill_after}"
+            );
+        }
+        // The records survive a JSON round trip (costs may be +Inf).
+        let json = serde_json::to_string(&saved).unwrap();
+        let saved: Vec<Record> = serde_json::from_str(&json).unwrap();
+        let n_saved = saved.len();
+        let mut fresh = 0;
+        let mut counting = |jobs: &[Job<'_>]| -> Vec<f64> {
+            fresh += jobs.len();
+            jobs.iter().map(cost).collect()
+        };
+        let mut ev = Replay::new(&mut counting, saved);
+        let resumed = Irace::new(&space, &sc).run(9, &mut ev).unwrap();
+        assert_eq!(ev.replayed(), n_saved);
+        drop(ev);
+        assert_eq!(fresh as u64 + n_saved as u64, resumed.log.experiments_used);
+        assert_eq!(
+            serde_json::to_string(&resumed.log).unwrap(),
+            serde_json::to_string(&full.log).unwrap()
+        );
+        assert_eq!(resumed.best(), full.best());
+    }
+}
+
+#[test]
+fn replay_rejects_a_checkpoint_of_another_run() {
+    use irace::{Record, Replay};
+    let space = bench_space();
+    let mut saved = Vec::new();
+    {
+        let f = |jobs: &[Job<'_>]| -> Vec<f64> {
+            jobs.iter()
+                .map(|j| true_cost(&space, j.configuration))
+                .collect()
+        };
+        let mut ev = Replay::new(f, vec![]).with_sink(|r: &[Record]| {
+            saved.extend_from_slice(r);
+            Ok(())
+        });
+        Irace::new(&space, &scenario(500)).run(1, &mut ev).unwrap();
+    }
+    let f = |jobs: &[Job<'_>]| -> Vec<f64> {
+        jobs.iter()
+            .map(|j| true_cost(&space, j.configuration))
+            .collect()
+    };
+    let mut ev = Replay::new(f, saved);
+    let err = Irace::new(&space, &scenario(500))
+        .run(2, &mut ev)
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("checkpoint does not match"),
+        "{err}"
+    );
+}
