@@ -1,15 +1,150 @@
-//! `btc watch` (not implemented yet).
+//! `btc watch`: the loop a human designer works in. Every time the file is saved it is
+//! re-checked; a valid tree is re-simulated and its score summary printed, an invalid one
+//! gets its diagnostics.
+//!
+//! The file is polled (content compared every `--interval` ms) rather than watched with
+//! inotify: editors save by rename, truncate-and-write or in place, and polling the content
+//! sees all of them, on every file system, with no watch limits — at 5 Hz on one small file
+//! the cost is nil.
+
+use super::input;
+use bt_compiler::diagnostics::{self, Format, Source};
+use std::time::Duration;
 
 /// Arguments of `btc watch`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` file to watch.
+    file: String,
+    /// Mission to simulate.
+    #[arg(long)]
+    mission: String,
+    /// Number of runs per evaluation (seeds `--seed` … `--seed + runs − 1`).
+    #[arg(long, default_value_t = 10)]
+    runs: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Noise model: design or pseudo-reality.
+    #[arg(long, default_value = "design")]
+    noise: String,
+    /// Profile: paper or automode.
+    #[arg(long, default_value = "paper")]
+    profile: String,
+    /// Robots in the swarm.
+    #[arg(long, default_value_t = 20)]
+    robots: usize,
+    /// Ticks per run.
+    #[arg(long, default_value_t = 2500)]
+    ticks: u32,
+    /// Polling interval in milliseconds.
+    #[arg(long, default_value_t = 200)]
+    interval: u64,
+    /// Stop after this many evaluations (for scripts and tests; default: run until killed).
+    #[arg(long, hide = true)]
+    max_evaluations: Option<u64>,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc watch` is not implemented yet");
-    super::USAGE
+    let Some(mission) = swarm_sim::MissionKind::from_name(&args.mission) else {
+        eprintln!(
+            "error: unknown mission `{}`; the missions are: {}",
+            args.mission,
+            swarm_sim::MissionKind::NAMES.join(", ")
+        );
+        return super::USAGE;
+    };
+    let Some(noise) = swarm_sim::NoiseModel::from_name(&args.noise) else {
+        eprintln!(
+            "error: unknown noise model `{}`; use design or pseudo-reality",
+            args.noise
+        );
+        return super::USAGE;
+    };
+    let profile = match input::profile(&args.profile) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    if args.runs == 0 {
+        eprintln!("error: --runs must be at least 1");
+        return super::USAGE;
+    }
+    let mut cfg = swarm_sim::RunConfig::new(mission, args.seed);
+    cfg.noise = noise;
+    cfg.profile = profile;
+    cfg.robots = args.robots;
+    cfg.ticks = args.ticks;
+    let seeds: Vec<u64> = (args.seed..args.seed + args.runs).collect();
+
+    eprintln!(
+        "watching {} ({} runs of {} on {} noise, {} profile); Ctrl-C to stop",
+        args.file, args.runs, args.mission, args.noise, args.profile
+    );
+    let mut last: Option<Vec<u8>> = None;
+    let mut evaluations = 0u64;
+    loop {
+        let content = std::fs::read(&args.file).ok();
+        if content.is_some() && content != last {
+            last = content.clone();
+            evaluations += 1;
+            evaluate(&args.file, &cfg, &seeds, evaluations);
+            if args.max_evaluations.is_some_and(|m| evaluations >= m) {
+                return super::OK;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(args.interval.max(10)));
+    }
+}
+
+/// One re-check and re-simulation, reported on stdout (scores) and stderr (diagnostics).
+fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
+    use std::io::Write;
+    let (name, text) = match input::read_text(path, Format::Human) {
+        Ok(x) => x,
+        Err(_) => return,
+    };
+    let tree = match bt_grammar::parse_and_check(&text) {
+        Ok(t) => t,
+        Err(problems) => {
+            diagnostics::emit(
+                Source {
+                    name: &name,
+                    text: &text,
+                },
+                &problems,
+                Format::Human,
+            );
+            println!("[{n}] {name}: rejected ({} problem(s))", problems.len());
+            let _ = std::io::stdout().flush();
+            return;
+        }
+    };
+    let program = bt_runtime::Program::new(&tree, cfg.profile);
+    let start = std::time::Instant::now();
+    let results = swarm_sim::run_batch(&program, &bt_runtime::Interpreter, cfg, seeds);
+    let mut scores = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(r) => scores.push(r.objective),
+            Err(e) => {
+                println!("[{n}] {name}: simulation failed: {e}");
+                return;
+            }
+        }
+    }
+    let mean = scores.iter().sum::<f64>() / scores.len() as f64;
+    let sd = if scores.len() > 1 {
+        (scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (scores.len() - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    let min = scores.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    println!(
+        "[{n}] {name}: {} on {} runs: mean {mean:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
+        cfg.mission.name(),
+        scores.len(),
+        start.elapsed().as_secs_f64()
+    );
+    let _ = std::io::stdout().flush();
 }

@@ -1,0 +1,72 @@
+//! `btc watch` end to end: start it on a file, see a score, save an edited tree, see the
+//! new score; save an invalid tree, see it rejected.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+#[test]
+fn watch_reacts_to_each_save() {
+    let dir = std::env::temp_dir().join(format!("btc-watch-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("tree.bt");
+    std::fs::write(&file, "selector { stop }\n").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args([
+            "watch",
+            file.to_str().unwrap(),
+            "--mission",
+            "stop",
+            "--runs",
+            "2",
+        ])
+        .args([
+            "--ticks",
+            "300",
+            "--interval",
+            "50",
+            "--max-evaluations",
+            "3",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start btc watch");
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let next = |rx: &mpsc::Receiver<String>| {
+        rx.recv_timeout(Duration::from_secs(60))
+            .expect("btc watch printed nothing in time")
+    };
+
+    // `stop` never moves: exactly 0 on the paper STOP objective.
+    let first = next(&rx);
+    assert!(first.starts_with("[1]"), "{first}");
+    assert!(first.contains("mean 0.0"), "{first}");
+
+    // An exploring tree moves, so the score changes.
+    std::fs::write(&file, "selector { exploration(tau = 5) }\n").unwrap();
+    let second = next(&rx);
+    assert!(second.starts_with("[2]"), "{second}");
+    assert!(!second.contains("mean 0.0"), "{second}");
+
+    // An invalid tree is reported, not simulated.
+    std::fs::write(&file, "selector { exploration(tau = 0) }\n").unwrap();
+    let third = next(&rx);
+    assert!(
+        third.starts_with("[3]") && third.contains("rejected"),
+        "{third}"
+    );
+
+    let status = child
+        .wait()
+        .expect("btc watch exits after --max-evaluations");
+    assert!(status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
