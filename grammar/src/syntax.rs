@@ -181,6 +181,19 @@ struct Reader<'a> {
     src: &'a str,
     lex: Lexer<'a>,
     peeked: Option<Token>,
+    /// The first control node whose `}` sits on its own line indented less than the
+    /// node's line: (kind, keyword span, that `}`). When a `{` is left open at the end of
+    /// the file, this is most likely the node whose `}` is missing.
+    misindented: Option<(ControlKind, Span, Span)>,
+}
+
+/// Width of the indentation of the line holding byte `at`, and whether only whitespace
+/// precedes `at` on that line.
+fn indentation(src: &str, at: usize) -> (usize, bool) {
+    let line_start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = &src[line_start..at];
+    let width = line.len() - line.trim_start_matches([' ', '\t']).len();
+    (width, width == line.len())
 }
 
 impl<'a> Reader<'a> {
@@ -243,7 +256,7 @@ impl<'a> Reader<'a> {
         match t.tok {
             Tok::Keyword(kind) => {
                 if self.peek().tok == Tok::LBrace {
-                    self.body(kind, t)
+                    self.body(kind, t.span)
                 } else if kind.has_memory() {
                     let next = self.peek();
                     Err(Box::new(
@@ -269,17 +282,38 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn body(&mut self, kind: ControlKind, keyword: Token) -> Res<()> {
+    fn body(&mut self, kind: ControlKind, keyword: Span) -> Res<()> {
         let open = self.bump();
         loop {
             let t = self.peek();
             match t.tok {
                 Tok::RBrace => {
                     self.bump();
+                    let (open_indent, _) = indentation(self.src, keyword.start);
+                    let (close_indent, own_line) = indentation(self.src, t.span.start);
+                    if own_line && close_indent < open_indent && self.misindented.is_none() {
+                        self.misindented = Some((kind, keyword, t.span));
+                    }
                     return Ok(());
                 }
                 Tok::Keyword(_) | Tok::Ident => self.node()?,
                 Tok::Eof => {
+                    if let Some((inner, kw, close)) = self.misindented {
+                        return Err(Box::new(
+                            Problem::error(
+                                "syntax-error",
+                                kw,
+                                format!("`{inner}` is never closed: expected `}}`"),
+                            )
+                            .with_label(format!("this `{inner}` has no `}}` of its own"))
+                            .with_secondary(
+                                close,
+                                format!("this `}}`, indented like an outer node, closes `{inner}`"),
+                            )
+                            .with_secondary(t.span, format!("so `{kind}` is still open at the end of the file"))
+                            .with_note(format!("add `}}` after the last child of `{inner}`")),
+                        ));
+                    }
                     return Err(Box::new(
                         Problem::error(
                             "syntax-error",
@@ -287,8 +321,7 @@ impl<'a> Reader<'a> {
                             format!("expected `}}` to close `{kind}`, found end of file"),
                         )
                         .with_label("expected `}`")
-                        .with_secondary(open.span, "this `{` is never closed")
-                        .with_secondary(keyword.span, format!("`{kind}` starts here"))
+                        .with_secondary(open.span, format!("this `{{` of `{kind}` is never closed"))
                         .with_note("add `}` after the last child"),
                     ))
                 }
@@ -394,6 +427,7 @@ pub(crate) fn diagnose(src: &str) -> Option<Problem> {
         src,
         lex: Lexer { src, pos: 0 },
         peeked: None,
+        misindented: None,
     };
     r.file().err().map(|b| *b)
 }
@@ -423,6 +457,11 @@ mod tests {
     fn messages_say_what_was_expected() {
         let cases: &[(&str, &str, usize)] = &[
             ("selector { stop", "expected `}` to close `selector`", 15),
+            (
+                "selector {\n    sequence {\n        stop\n    stop\n}\n",
+                "`sequence` is never closed",
+                15,
+            ),
             (
                 "selector { exploration(tau 5) }",
                 "expected `=` after `tau`",

@@ -1,15 +1,155 @@
-//! `btc check` (not implemented yet).
+//! `btc check FILE…`: parse and check `.bt` files against the Cedrata constraints.
+//!
+//! Exit codes: 0 when every file is valid, 1 when any file is rejected (diagnostics
+//! printed), 2 on a usage error — including a file that cannot be read (missing, a
+//! directory, no permission): "could not check" is kept apart from "checked and rejected"
+//! so that scripts can tell a bad path from a bad tree. When both happen, 2 wins.
+
+use bt_compiler::diagnostics::{self, Source};
+use bt_grammar::parser::MAX_SOURCE_LEN;
+use bt_grammar::{Problem, Severity, Span, Tree};
+use std::io::Read;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `btc check`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` files to check (`-` reads standard input).
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+    /// `human`: codespan-style diagnostics on stderr; `json`: one JSON object per
+    /// diagnostic on stdout (fields file, severity, code, message, line, column, start,
+    /// end, label, notes).
+    #[arg(long, value_enum, default_value_t = FormatArg::Human)]
+    format: FormatArg,
+}
+
+/// The `--format` flag, mapped onto [`diagnostics::Format`] (the library stays free of clap).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormatArg {
+    Human,
+    Json,
+}
+
+impl From<FormatArg> for diagnostics::Format {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::Human => diagnostics::Format::Human,
+            FormatArg::Json => diagnostics::Format::Json,
+        }
+    }
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc check` is not implemented yet");
-    super::USAGE
+    let format = args.format.into();
+    let mut code = super::OK;
+    for path in &args.files {
+        let input = match read_input(path) {
+            Ok(i) => i,
+            Err(msg) => {
+                eprintln!("error: {msg}");
+                code = super::USAGE;
+                continue;
+            }
+        };
+        let (_, problems) = input.check();
+        diagnostics::emit(input.source(), &problems, format);
+        if problems.iter().any(|p| p.severity == Severity::Error) && code == super::OK {
+            code = super::REJECTED;
+        }
+    }
+    code
+}
+
+/// A `.bt` input read from a file or stdin, decoded as far as possible.
+pub struct Input {
+    /// The path as given, or `<stdin>`.
+    pub name: String,
+    /// The text (invalid UTF-8 replaced by U+FFFD so that diagnostics can show it).
+    pub text: String,
+    /// Why the bytes are not a text the parser may read (not UTF-8, too large), if so.
+    pub unreadable: Option<Problem>,
+}
+
+impl Input {
+    pub fn source(&self) -> Source<'_> {
+        Source {
+            name: &self.name,
+            text: &self.text,
+        }
+    }
+
+    /// Parses and checks the text: the tree when it has no error, and every problem
+    /// (errors and warnings).
+    pub fn check(&self) -> (Option<Tree>, Vec<Problem>) {
+        if let Some(p) = &self.unreadable {
+            return (None, vec![p.clone()]);
+        }
+        match bt_grammar::parse(&self.text) {
+            Err(p) => (None, vec![p]),
+            Ok(syntax) => bt_grammar::check(&syntax),
+        }
+    }
+}
+
+/// Reads `path` (`-` is stdin). `Err` is an I/O failure, said in one line.
+pub fn read_input(path: &Path) -> Result<Input, String> {
+    let stdin = path.as_os_str() == "-";
+    let name = if stdin {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    };
+    // Read one byte past the limit, so that /dev/zero or a huge log is refused in bounded
+    // time and memory.
+    let limit = MAX_SOURCE_LEN as u64 + 1;
+    let mut bytes = Vec::new();
+    let read = if stdin {
+        std::io::stdin().lock().take(limit).read_to_end(&mut bytes)
+    } else {
+        std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut bytes))
+    };
+    if let Err(e) = read {
+        return Err(format!("cannot read `{name}`: {e}"));
+    }
+    if bytes.len() > MAX_SOURCE_LEN {
+        let p = Problem::error(
+            "file-too-large",
+            Span::new(0, 0),
+            format!(
+                "`{name}` is larger than {MAX_SOURCE_LEN} bytes, the most a `.bt` file may have"
+            ),
+        )
+        .with_label("file starts here")
+        .with_note("a Cedrata tree prints in under 1 kB; is this a `.bt` file?");
+        return Ok(Input {
+            name,
+            text: String::new(),
+            unreadable: Some(p),
+        });
+    }
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(Input {
+            name,
+            text,
+            unreadable: None,
+        }),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bad = e.as_bytes()[at];
+            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            let p = Problem::error(
+                "invalid-utf8",
+                Span::new(at, at + '\u{fffd}'.len_utf8()),
+                "the file is not valid UTF-8",
+            )
+            .with_label(format!("byte 0x{bad:02x} at offset {at}"))
+            .with_note("`.bt` files are UTF-8 text");
+            Ok(Input {
+                name,
+                text,
+                unreadable: Some(p),
+            })
+        }
+    }
 }

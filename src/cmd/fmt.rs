@@ -1,15 +1,77 @@
-//! `btc fmt` (not implemented yet).
+//! `btc fmt FILE…`: rewrite `.bt` files in canonical form, keeping their comments.
+//!
+//! - `btc fmt a.bt b.bt` rewrites each file in place, only when its text changes;
+//! - `btc fmt --check a.bt …` changes nothing, prints the name of each file that would
+//!   change (one per line, on stdout) and exits 1 if there is any;
+//! - `btc fmt -` reads standard input and writes the canonical text to standard output.
+//!
+//! A file that does not check is left untouched: its diagnostics are printed and the exit
+//! code is 1. A file that cannot be read is a usage error (exit 2), as in `btc check`.
+
+use super::check::{read_input, FormatArg};
+use bt_compiler::diagnostics;
+use bt_grammar::Severity;
+use std::io::Write;
+use std::path::PathBuf;
 
 /// Arguments of `btc fmt`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` files to format (`-` reads standard input and writes standard output).
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+    /// Change nothing; list the files that are not in canonical form and exit 1 if any.
+    #[arg(long)]
+    check: bool,
+    /// How diagnostics of invalid files are printed (see `btc check --format`).
+    #[arg(long, value_enum, default_value_t = FormatArg::Human)]
+    format: FormatArg,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc fmt` is not implemented yet");
-    super::USAGE
+    let format = args.format.into();
+    let mut code = super::OK;
+    for path in &args.files {
+        let input = match read_input(path) {
+            Ok(i) => i,
+            Err(msg) => {
+                eprintln!("error: {msg}");
+                code = code.max(super::USAGE);
+                continue;
+            }
+        };
+        let (tree, problems) = input.check();
+        diagnostics::emit(input.source(), &problems, format);
+        let tree = match tree {
+            Some(t) if !problems.iter().any(|p| p.severity == Severity::Error) => t,
+            _ => {
+                code = code.max(super::REJECTED);
+                continue;
+            }
+        };
+        let formatted = bt_grammar::print_with_comments(&tree, &bt_grammar::comments(&input.text));
+        let changed = formatted != input.text;
+        let stdin = path.as_os_str() == "-";
+        if args.check {
+            if changed {
+                println!("{}", input.name);
+                code = code.max(super::REJECTED);
+            }
+        } else if stdin {
+            let mut out = std::io::stdout().lock();
+            if out
+                .write_all(formatted.as_bytes())
+                .and_then(|_| out.flush())
+                .is_err()
+            {
+                code = code.max(super::REJECTED);
+            }
+        } else if changed {
+            if let Err(e) = std::fs::write(path, formatted) {
+                eprintln!("error: cannot write `{}`: {e}", input.name);
+                code = code.max(super::USAGE);
+            }
+        }
+    }
+    code
 }
