@@ -182,7 +182,8 @@ mod tests {
 
     use super::*;
     use crate::program::{Module, Op};
-    use crate::{Interpreter, Profile, RabPacket, RawSensors, TickEngine};
+    use crate::testing::{random_sensors, random_tree};
+    use crate::{Interpreter, Profile, TickEngine};
     use bt_grammar::ControlKind;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -281,31 +282,6 @@ mod tests {
         }
     }
 
-    fn random_sensors(rng: &mut ChaCha8Rng, id: u16) -> RawSensors {
-        let mut s = RawSensors::default();
-        for p in &mut s.proximity {
-            *p = if rng.random_bool(0.3) {
-                rng.random::<f64>()
-            } else {
-                0.0
-            };
-        }
-        // Long stretches of one floor colour so that the filter changes now and then.
-        let g = [0.0, 0.5, 1.0][rng.random_range(0..3)];
-        s.ground = [g; 3];
-        for sender in 0..20u16 {
-            if sender != id && rng.random_bool(0.15) {
-                s.packets.push(RabPacket {
-                    sender,
-                    range_cm: rng.random_range(0.0..63.0),
-                    bearing: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                    signal: rng.random_range(0..7),
-                });
-            }
-        }
-        s
-    }
-
     const TREES: &[&str] = &[
         "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }",
         "sequence* { selector { grey_floor(beta = 0.7) stop } selector* { fixed_probability(beta = 0.3) grouping(nmin = 1, nmax = 3, alpha = 2.5) } acknowledgement(s = 2, tmax = 5) }",
@@ -338,6 +314,33 @@ mod tests {
                 }
                 // Same number of draws: the streams are still aligned.
                 assert_eq!(a.rng_mut().random::<u64>(), b.rng_mut().random::<u64>());
+            }
+        }
+    }
+
+    #[test]
+    fn lowered_engine_agrees_on_random_trees() {
+        let mut gen = ChaCha8Rng::seed_from_u64(2026);
+        for t in 0..150u64 {
+            let tree = random_tree(&mut gen);
+            for profile in [Profile::paper(), Profile::automode()] {
+                let program = Program::new(&tree, profile);
+                let mut a = Robot::new(&program, 0, t);
+                let mut b = Robot::new(&program, 0, t);
+                let mut world = ChaCha8Rng::seed_from_u64(t);
+                for tick in 0..400 {
+                    let s = random_sensors(&mut world, 0);
+                    let oa = a.control_step(&program, &Interpreter, &s);
+                    let ob = b.control_step(&program, &Lowered, &s);
+                    assert_eq!(
+                        (oa.left_cm_s.to_bits(), oa.right_cm_s.to_bits(), oa.signal),
+                        (ob.left_cm_s.to_bits(), ob.right_cm_s.to_bits(), ob.signal),
+                        "tree {t} tick {tick}: {}",
+                        bt_grammar::print_one_line(&tree)
+                    );
+                    assert_eq!(a.last_status(), b.last_status());
+                }
+                assert_eq!(a.rng_mut().get_word_pos(), b.rng_mut().get_word_pos());
             }
         }
     }

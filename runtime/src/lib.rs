@@ -26,6 +26,7 @@ pub mod modules;
 pub mod profile;
 pub mod program;
 pub mod robot;
+pub mod testing;
 pub mod view;
 
 pub use interpreter::Interpreter;

@@ -501,6 +501,28 @@ mod tests {
     }
 
     #[test]
+    fn obstacle_in_front_boundaries_differ_between_profiles() {
+        // Sensor 2 alone: 90° exactly in automode (in front, the interval is closed),
+        // 101.25° in paper (not in front).
+        let mut raw = RawSensors::default();
+        raw.proximity[2] = 0.6;
+        let mut automode = View::new(&Profile::automode());
+        automode.update(0, &raw);
+        assert!(automode.obstacle_in_front());
+        let mut paper = View::new(&Profile::paper());
+        paper.update(0, &raw);
+        assert!(!paper.obstacle_in_front());
+        // Value exactly 0.5 counts, just below does not.
+        raw.proximity = [0.0; PROXIMITY_SENSORS];
+        raw.proximity[0] = 0.5;
+        paper.update(0, &raw);
+        assert!(paper.obstacle_in_front());
+        raw.proximity[0] = 0.4999;
+        paper.update(0, &raw);
+        assert!(!paper.obstacle_in_front());
+    }
+
+    #[test]
     fn rab_ignores_own_id_and_duplicates() {
         let mut view = View::new(&Profile::paper());
         let raw = RawSensors {
