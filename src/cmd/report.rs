@@ -1,15 +1,178 @@
-//! `btc report` (not implemented yet).
+//! `btc report`: plots of design logs. One log: the best objective against simulation runs
+//! used. Several logs (methods × independent runs): each final tree is assessed on fresh
+//! seeds in simulation (design noise) and in pseudo-reality, and the scores are drawn as
+//! boxplots per method, side by side, like Figure 4 of the paper.
+
+use bt_eval::log::DesignLog;
+use bt_viz::report::{self, Group, Series};
 
 /// Arguments of `btc report`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// Design logs (`btc design --log FILE`).
+    #[arg(required = true)]
+    logs: Vec<String>,
+    /// Output SVG file (`-` for stdout).
+    #[arg(short, long, default_value = "-")]
+    output: String,
+    /// Also write the convergence plot of all logs here (with several logs).
+    #[arg(long)]
+    convergence: Option<String>,
+    /// Runs per assessment of a final tree (seeds disjoint from any design seed).
+    #[arg(long, default_value_t = 10)]
+    assess_runs: u64,
+    /// First assessment seed.
+    #[arg(long, default_value_t = 1_000_000)]
+    assess_seed: u64,
+}
+
+struct Loaded {
+    path: String,
+    log: DesignLog,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc report` is not implemented yet");
-    super::USAGE
+    let mut logs = Vec::new();
+    for path in &args.logs {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("error: cannot read `{path}`: {e}");
+                return super::REJECTED;
+            }
+        };
+        match DesignLog::from_json(&text) {
+            Ok(log) => logs.push(Loaded {
+                path: path.clone(),
+                log,
+            }),
+            Err(e) => {
+                eprintln!("error: `{path}`: {e}");
+                return super::REJECTED;
+            }
+        }
+    }
+    let series: Vec<Series> = logs.iter().map(convergence_series).collect();
+    let mission = logs[0].log.settings.mission.clone();
+    if logs.len() == 1 {
+        return write_svg(&args.output, report::convergence_svg(&mission, &series));
+    }
+    if let Some(path) = &args.convergence {
+        let code = write_svg(path, report::convergence_svg(&mission, &series));
+        if code != super::OK {
+            return code;
+        }
+    }
+    if let Some(other) = logs.iter().find(|l| l.log.settings.mission != mission) {
+        eprintln!(
+            "error: `{}` is a design for `{}`, not `{mission}`: compare designs of one mission",
+            other.path, other.log.settings.mission
+        );
+        return super::REJECTED;
+    }
+    let mut groups: Vec<Group> = Vec::new();
+    for l in &logs {
+        let (sim, pr) = match assess(l, args.assess_seed, args.assess_runs) {
+            Ok(x) => x,
+            Err(code) => return code,
+        };
+        let label = l.log.settings.method.clone();
+        match groups.iter_mut().find(|g| g.label == label) {
+            Some(g) => {
+                g.simulation.push(sim);
+                g.pseudo_reality.push(pr);
+            }
+            None => groups.push(Group {
+                label,
+                simulation: vec![sim],
+                pseudo_reality: vec![pr],
+            }),
+        }
+        eprintln!(
+            "{}: {} seed {}: simulation {sim:.1}, pseudo-reality {pr:.1}",
+            l.path, l.log.settings.method, l.log.settings.seed
+        );
+    }
+    write_svg(&args.output, report::boxplot_svg(&mission, &groups))
+}
+
+fn convergence_series(l: &Loaded) -> Series {
+    let mut best = f64::NEG_INFINITY;
+    let mut points = Vec::new();
+    for it in &l.log.iterations {
+        if let Some(m) = it.best_mean() {
+            best = best.max(m);
+            points.push((it.runs_used as f64, best));
+        }
+    }
+    Series {
+        label: format!("{} seed {}", l.log.settings.method, l.log.settings.seed),
+        points,
+    }
+}
+
+/// Mean objective of a log's final tree on fresh seeds, in design noise and pseudo-reality.
+fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
+    let s = &l.log.settings;
+    let Some(text) = &l.log.best_tree else {
+        eprintln!(
+            "error: `{}` has no final tree (the run did not finish)",
+            l.path
+        );
+        return Err(super::REJECTED);
+    };
+    let tree = bt_grammar::parse_and_check(text).map_err(|_| {
+        eprintln!("error: the final tree of `{}` does not check", l.path);
+        super::REJECTED
+    })?;
+    let Some(mission) = swarm_sim::MissionKind::from_name(&s.mission) else {
+        eprintln!("error: `{}`: unknown mission `{}`", l.path, s.mission);
+        return Err(super::REJECTED);
+    };
+    let profile = super::input::profile(&s.profile)?;
+    let program = bt_runtime::Program::new(&tree, profile);
+    let seeds: Vec<u64> = (first_seed..first_seed + runs.max(1)).collect();
+    let mut means = [0.0; 2];
+    for (k, noise) in [
+        swarm_sim::NoiseModel::design(),
+        swarm_sim::NoiseModel::pseudo_reality(),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut cfg = swarm_sim::RunConfig::new(mission, first_seed);
+        cfg.noise = noise;
+        cfg.profile = profile;
+        if let Some(t) = s.ticks {
+            cfg.ticks = t;
+        }
+        if let Some(r) = s.robots {
+            cfg.robots = r as usize;
+        }
+        let mut sum = 0.0;
+        for r in swarm_sim::run_batch(&program, &bt_runtime::Interpreter, &cfg, &seeds) {
+            match r {
+                Ok(r) => sum += r.objective,
+                Err(e) => {
+                    eprintln!("error: simulating the final tree of `{}`: {e}", l.path);
+                    return Err(super::REJECTED);
+                }
+            }
+        }
+        means[k] = sum / seeds.len() as f64;
+    }
+    Ok((means[0], means[1]))
+}
+
+fn write_svg(path: &str, svg: Result<String, String>) -> u8 {
+    match svg {
+        Ok(s) => match super::input::write_output(path, &s) {
+            Ok(()) => super::OK,
+            Err(code) => code,
+        },
+        Err(e) => {
+            eprintln!("error: cannot draw the report: {e}");
+            super::REJECTED
+        }
+    }
 }
