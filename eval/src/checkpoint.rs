@@ -125,6 +125,9 @@ fn describe(s: &DesignSettings) -> String {
     if let Some(r) = s.robots {
         d.push_str(&format!(" --robots {r}"));
     }
+    for (k, v) in &s.options {
+        d.push_str(&format!(" --{} {v}", k.replace('_', "-")));
+    }
     d
 }
 
@@ -270,6 +273,7 @@ mod tests {
             profile: "paper".into(),
             ticks: None,
             robots: None,
+            options: Default::default(),
         }
     }
 

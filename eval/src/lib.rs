@@ -116,6 +116,18 @@ impl<F: Fn(&Tree, u64) -> f64 + Sync> Evaluator for FnEvaluator<F> {
     }
 }
 
+/// An evaluator from a per-job function, run in parallel over the batch with rayon. The
+/// objectives come back in job order and, the function being pure, are the same bits
+/// whatever the number of threads. `btc` makes its simulator-backed evaluator this way.
+pub struct ParEvaluator<F>(pub F);
+
+impl<F: Fn(&Tree, u64) -> f64 + Sync + Send> Evaluator for ParEvaluator<F> {
+    fn evaluate(&self, jobs: &[Job<'_>]) -> Vec<f64> {
+        use rayon::prelude::*;
+        jobs.par_iter().map(|j| (self.0)(j.tree, j.seed)).collect()
+    }
+}
+
 /// The mean of a slice (0 for an empty one, so an unevaluated tree never looks good by NaN).
 pub fn mean(values: &[f64]) -> f64 {
     if values.is_empty() {

@@ -7,6 +7,7 @@
 
 use crate::cache::CacheStats;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// What defines a design run. A checkpoint only resumes a run with equal settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,6 +29,10 @@ pub struct DesignSettings {
     pub ticks: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robots: Option<u32>,
+    /// Method options that change the search (`iterations`, `seeds_per_evaluation`…), as
+    /// given on the command line.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub options: BTreeMap<String, String>,
 }
 
 /// One configuration or individual worth remembering at the end of an iteration.
@@ -149,6 +154,7 @@ mod tests {
             profile: "paper".into(),
             ticks: Some(100),
             robots: None,
+            options: BTreeMap::new(),
         }
     }
 

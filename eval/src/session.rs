@@ -215,6 +215,7 @@ mod tests {
             profile: "paper".into(),
             ticks: None,
             robots: None,
+            options: Default::default(),
         }
     }
 

@@ -1,15 +1,585 @@
-//! `btc design` (not implemented yet).
+//! `btc design`: automatic design of a tree by irace, GP or GE under a budget of simulation
+//! runs. This file only wires the crates together: the simulator behind a
+//! [`bt_eval::Evaluator`], the shared session (cache, budget, checkpoint, log, progress
+//! bar) of `bt-eval`, and the three methods' libraries.
+//!
+//! Two helper modes for R irace: `--emit-parameters` writes the Cedrata parameter file,
+//! `--decode-parameters ARGS…` turns a target runner's arguments into a `.bt` tree (see
+//! `examples/irace/`).
+
+use bt_eval::cedrata;
+use bt_eval::checkpoint::write_atomic;
+use bt_eval::session::{DesignSession, SessionConfig};
+use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator, ParEvaluator};
+use bt_grammar::Tree;
+use bt_runtime::{Interpreter, Profile, Program};
+use std::path::{Path, PathBuf};
+use swarm_sim::{MissionKind, NoiseModel, RunConfig};
 
 /// Arguments of `btc design`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// Design method: `irace` (Iterated F-race over the Cedrata parameter space), `gp`
+    /// (Cedrata-GP) or `ge` (Cedrata-GE).
+    #[arg(long, value_parser = ["irace", "gp", "ge"])]
+    method: Option<String>,
+    /// Mission to design for (`marker-aggregation`, `stop`, …).
+    #[arg(long)]
+    mission: Option<String>,
+    /// Budget in simulation runs (the paper: 20 000 to 200 000). Cache hits are free.
+    #[arg(long, default_value_t = 20_000)]
+    budget: u64,
+    /// Design seed: every random choice of the run, mission seeds included, flows from it.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Write the best tree here, in canonical `.bt` form.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the JSON log of the run here.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Noise model: `design` or `pseudo-reality`.
+    #[arg(long, default_value = "design")]
+    noise: String,
+    /// Profile: `paper` or `automode`.
+    #[arg(long, default_value = "paper")]
+    profile: String,
+    /// Hide the progress bar (it is also hidden when stderr is not a terminal).
+    #[arg(long)]
+    quiet: bool,
+    /// Continue the run saved in the checkpoint directory (same settings required); the
+    /// result is the one an uninterrupted run gives.
+    #[arg(long)]
+    resume: bool,
+    /// Checkpoint directory (default: `<log>.ckpt`, else `<out>.ckpt`, else
+    /// `btc-design-<method>-<mission>-<seed>.ckpt`).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Run without a checkpoint.
+    #[arg(long, conflicts_with_all = ["resume", "checkpoint"])]
+    no_checkpoint: bool,
+    /// Print the summary as one JSON line.
+    #[arg(long)]
+    json: bool,
+    /// Ticks per run (default: the mission's 2500); small values make quick tests.
+    #[arg(long)]
+    ticks: Option<u32>,
+    /// Robots per swarm (default: 20).
+    #[arg(long)]
+    robots: Option<u32>,
+    /// GP and GE: mission seeds averaged per fitness evaluation (default 10, as Cedrata-GE).
+    #[arg(long)]
+    seeds_per_evaluation: Option<usize>,
+    /// irace: number of iterations (irace's `nbIterations`; default `2 + log2(parameters)`,
+    /// which needs a budget of at least 1350). Small budgets need fewer, e.g. 2.
+    #[arg(long)]
+    iterations: Option<u32>,
+    /// With `--method irace`: write the Cedrata parameter space as an irace parameter file
+    /// (to `--out`, or stdout) and exit.
+    #[arg(long)]
+    emit_parameters: bool,
+    /// Decode irace target-runner arguments (`--nroot 3 --nchildroot 1 --n0 5 …`) into a
+    /// tree, print it as canonical `.bt` (or write it to `--out`) and exit. Must come last.
+    #[arg(long, num_args = 1.., allow_hyphen_values = true, value_name = "ARGS")]
+    decode_parameters: Option<Vec<String>>,
 }
 
+/// Environment variable of the kill test hook: the process exits with status 137 right
+/// after the checkpoint of iteration N is written, as if it had been killed.
+const KILL_HOOK: &str = "BTC_DESIGN_KILL_AFTER_ITERATIONS";
+
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc design` is not implemented yet");
-    super::USAGE
+    if let Some(params) = &args.decode_parameters {
+        return decode_parameters(params, args.out.as_deref());
+    }
+    let Some(method) = args.method.clone() else {
+        eprintln!("error: `btc design` needs --method irace|gp|ge (or --decode-parameters)");
+        return super::USAGE;
+    };
+    if args.emit_parameters {
+        if method != "irace" {
+            eprintln!("error: --emit-parameters goes with --method irace");
+            return super::USAGE;
+        }
+        return emit_parameters(args.out.as_deref());
+    }
+    match Design::from_args(&args, &method) {
+        Ok(d) => d.run(&args),
+        Err(code) => code,
+    }
+}
+
+fn emit_parameters(out: Option<&Path>) -> u8 {
+    let text = cedrata::space().to_irace_file();
+    write_or_print(out, &text)
+}
+
+fn decode_parameters(params: &[String], out: Option<&Path>) -> u8 {
+    match cedrata::decode_args(params) {
+        Ok(tree) => write_or_print(out, &bt_grammar::print(&tree)),
+        Err(e) => {
+            eprintln!("error: cannot decode the parameters: {e}");
+            super::REJECTED
+        }
+    }
+}
+
+fn write_or_print(out: Option<&Path>, text: &str) -> u8 {
+    match out {
+        Some(p) => match write_atomic(p, text.as_bytes()) {
+            Ok(()) => super::OK,
+            Err(e) => {
+                eprintln!("error: cannot write `{}`: {e}", p.display());
+                super::REJECTED
+            }
+        },
+        None => {
+            print!("{text}");
+            super::OK
+        }
+    }
+}
+
+/// A checked design request.
+struct Design {
+    settings: DesignSettings,
+    base: RunConfig,
+    profile: Profile,
+    checkpoint: Option<PathBuf>,
+}
+
+impl Design {
+    fn from_args(args: &Args, method: &str) -> Result<Design, u8> {
+        let Some(mission_name) = &args.mission else {
+            eprintln!(
+                "error: `btc design` needs --mission NAME (one of {})",
+                MissionKind::NAMES.join(", ")
+            );
+            return Err(super::USAGE);
+        };
+        let Some(mission) = MissionKind::from_name(mission_name) else {
+            eprintln!(
+                "error: unknown mission `{mission_name}` (known: {})",
+                MissionKind::NAMES.join(", ")
+            );
+            return Err(super::USAGE);
+        };
+        let Some(noise) = NoiseModel::from_name(&args.noise) else {
+            eprintln!(
+                "error: unknown noise model `{}` (known: design, pseudo-reality)",
+                args.noise
+            );
+            return Err(super::USAGE);
+        };
+        let Some(profile) = Profile::from_name(&args.profile) else {
+            eprintln!(
+                "error: unknown profile `{}` (known: {})",
+                args.profile,
+                Profile::NAMES.join(", ")
+            );
+            return Err(super::USAGE);
+        };
+        if args.budget == 0 {
+            eprintln!("error: --budget must be at least 1 simulation run");
+            return Err(super::USAGE);
+        }
+        let mut base = RunConfig::new(mission, 0);
+        base.noise = noise;
+        base.profile = profile;
+        if let Some(t) = args.ticks {
+            if t == 0 {
+                eprintln!("error: --ticks must be at least 1");
+                return Err(super::USAGE);
+            }
+            base.ticks = t;
+        }
+        if let Some(r) = args.robots {
+            if r == 0 {
+                eprintln!("error: --robots must be at least 1");
+                return Err(super::USAGE);
+            }
+            base.robots = r as usize;
+        }
+        // Placement depends on the seed only; a swarm that cannot be placed at all is a
+        // usage error, found before the design starts.
+        if let Err(e) = swarm_sim::place(&base.with_seed(1)) {
+            eprintln!("error: {e}");
+            return Err(super::USAGE);
+        }
+        let settings = DesignSettings {
+            method: method.to_string(),
+            mission: mission_name.clone(),
+            seed: args.seed,
+            budget: args.budget,
+            noise: args.noise.clone(),
+            profile: args.profile.clone(),
+            ticks: args.ticks,
+            robots: args.robots,
+            options: [
+                ("iterations", args.iterations.map(|n| n.to_string())),
+                (
+                    "seeds_per_evaluation",
+                    args.seeds_per_evaluation.map(|n| n.to_string()),
+                ),
+            ]
+            .into_iter()
+            .filter_map(|(k, v)| v.map(|v| (k.to_string(), v)))
+            .collect(),
+        };
+        let checkpoint = if args.no_checkpoint {
+            None
+        } else {
+            Some(args.checkpoint.clone().unwrap_or_else(|| {
+                let with_ext = |p: &Path| {
+                    let mut s = p.as_os_str().to_owned();
+                    s.push(".ckpt");
+                    PathBuf::from(s)
+                };
+                match (&args.log, &args.out) {
+                    (Some(l), _) => with_ext(l),
+                    (None, Some(o)) => with_ext(o),
+                    (None, None) => PathBuf::from(format!(
+                        "btc-design-{method}-{mission_name}-{}.ckpt",
+                        args.seed
+                    )),
+                }
+            }))
+        };
+        Ok(Design {
+            settings,
+            base,
+            profile,
+            checkpoint,
+        })
+    }
+
+    fn run(self, args: &Args) -> u8 {
+        let base = self.base;
+        let profile = self.profile;
+        // The simulator behind the Evaluator: one run per (tree, seed), rayon over the batch.
+        // A run that cannot be made (placement) scores the worst objective.
+        let simulator = ParEvaluator(move |tree: &Tree, seed: u64| {
+            let program = Program::new(tree, profile);
+            swarm_sim::run(&program, &Interpreter, &base.with_seed(seed))
+                .map_or(f64::NEG_INFINITY, |r| r.objective)
+        });
+        let config = SessionConfig {
+            settings: self.settings.clone(),
+            checkpoint: self.checkpoint.clone(),
+            resume: args.resume,
+            show_progress: !args.quiet,
+        };
+        let session = match DesignSession::start(simulator, prune, config) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return if args.resume {
+                    super::USAGE
+                } else {
+                    super::REJECTED
+                };
+            }
+        };
+        if args.resume && !args.quiet {
+            session.println(&format!(
+                "resuming from {} ({} iterations checkpointed)",
+                self.checkpoint
+                    .as_deref()
+                    .map_or(String::new(), |p| p.display().to_string()),
+                session.resumed_iterations()
+            ));
+        }
+        let outcome = match self.settings.method.as_str() {
+            "irace" => methods::irace(&session, args.iterations),
+            "ge" => methods::ge(&session, args.seeds_per_evaluation),
+            "gp" => methods::gp(&session, args.seeds_per_evaluation),
+            other => Err(format!("unknown method `{other}`")),
+        };
+        let best = match outcome {
+            Ok(b) => b,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return super::REJECTED;
+            }
+        };
+        let log = match session.finish(&best.tree, best.mean, best.instances) {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("error: cannot write the checkpoint: {e}");
+                return super::REJECTED;
+            }
+        };
+        if let Some(p) = &args.out {
+            if let Err(e) = write_atomic(p, bt_grammar::print(&best.tree).as_bytes()) {
+                eprintln!("error: cannot write `{}`: {e}", p.display());
+                return super::REJECTED;
+            }
+        }
+        if let Some(p) = &args.log {
+            if let Err(e) = write_atomic(p, log.to_json().as_bytes()) {
+                eprintln!("error: cannot write `{}`: {e}", p.display());
+                return super::REJECTED;
+            }
+        }
+        summary(&log, &best.tree, args.json);
+        super::OK
+    }
+}
+
+/// The cache key's canonicaliser. Pruning never changes a run, so trees that differ only in
+/// never-ticked nodes share their simulations.
+fn prune(tree: &Tree) -> Tree {
+    tree.clone()
+}
+
+fn summary(log: &DesignLog, best: &Tree, json: bool) {
+    let saved = log
+        .evaluations_requested
+        .saturating_sub(log.simulations_run);
+    if json {
+        let line = serde_json::json!({
+            "method": log.settings.method,
+            "mission": log.settings.mission,
+            "seed": log.settings.seed,
+            "budget": log.settings.budget,
+            "best_tree": bt_grammar::print_one_line(best),
+            "best_mean": log.best_mean,
+            "best_instances": log.best_instances,
+            "iterations": log.iterations.len(),
+            "evaluations_requested": log.evaluations_requested,
+            "simulations_run": log.simulations_run,
+            "simulations_saved": saved,
+            "simulations_replayed": log.simulations_replayed,
+            "wall_time_s": log.wall_time_s,
+        });
+        println!("{line}");
+    } else {
+        let unit = if log.settings.method == "irace" {
+            "iterations"
+        } else {
+            "generations"
+        };
+        println!(
+            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s",
+            log.settings.method,
+            log.settings.mission,
+            log.settings.seed,
+            log.iterations.len(),
+            log.simulations_run,
+            log.settings.budget,
+            log.evaluations_requested,
+            saved,
+            log.wall_time_s
+        );
+        println!(
+            "best mean objective {:.2} over {} seeds:",
+            log.best_mean.unwrap_or(f64::NAN),
+            log.best_instances.unwrap_or(0)
+        );
+        print!("{}", bt_grammar::print(best));
+    }
+}
+
+/// The method's answer.
+struct Best {
+    tree: Tree,
+    mean: f64,
+    instances: u64,
+}
+
+/// Runs the test kill hook after iteration `index` has been checkpointed.
+fn kill_hook(index: u64) {
+    if let Some(k) = std::env::var(KILL_HOOK)
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        if index >= k {
+            std::process::exit(137);
+        }
+    }
+}
+
+mod methods {
+    use super::*;
+
+    /// irace over the Cedrata parameter space. irace minimises a cost: the cost of a job is
+    /// minus its objective. irace's budget counts experiments; each experiment is at most one
+    /// simulation (a cache hit costs none), so the simulations never exceed the budget.
+    pub fn irace<E: Evaluator>(
+        session: &DesignSession<E>,
+        iterations: Option<u32>,
+    ) -> Result<Best, String> {
+        let text = cedrata::space().to_irace_file();
+        let space = irace::ParameterSpace::parse(&text).map_err(|e| {
+            format!("internal error: the Cedrata parameter file does not parse: {e}")
+        })?;
+        let settings = session.settings();
+        let mut scenario = irace::Scenario::new(settings.budget);
+        if let Some(n) = iterations {
+            scenario.nb_iterations = n;
+        }
+        let mut evaluator = IraceEvaluator {
+            session,
+            space: &space,
+        };
+        let mut observer = IraceObserver {
+            session,
+            alive: 0,
+            error: None,
+        };
+        let result = irace::Irace::new(&space, &scenario).run_observed(
+            settings.seed,
+            &mut evaluator,
+            &mut observer,
+        );
+        if let Some(e) = observer.error {
+            return Err(e);
+        }
+        let result = result.map_err(|e| match e {
+            irace::IraceError::InsufficientBudget { .. } if iterations.is_none() => {
+                format!("irace: {e}; give a larger --budget or fewer --iterations (e.g. --iterations 2)")
+            }
+            e => format!("irace: {e}"),
+        })?;
+        let best = result
+            .elites
+            .first()
+            .ok_or_else(|| "irace returned no elite".to_string())?;
+        let tree = decode(&space, &best.configuration.values)
+            .map_err(|e| format!("internal error: the best configuration does not decode: {e}"))?;
+        Ok(Best {
+            tree,
+            mean: -best.mean_cost,
+            instances: best.instances as u64,
+        })
+    }
+
+    fn decode(space: &irace::ParameterSpace, values: &[irace::Value]) -> Result<Tree, String> {
+        let a: cedrata::Assignment = space
+            .assignment(values)
+            .into_iter()
+            .filter_map(|(k, v)| v.map(|v| (k, v)))
+            .collect();
+        cedrata::decode(&a).map_err(|e| e.to_string())
+    }
+
+    struct IraceEvaluator<'a, E> {
+        session: &'a DesignSession<E>,
+        space: &'a irace::ParameterSpace,
+    }
+
+    impl<E: Evaluator> irace::Evaluator for IraceEvaluator<'_, E> {
+        fn evaluate(&mut self, jobs: &[irace::Job<'_>]) -> Result<Vec<f64>, irace::EvalError> {
+            let mut trees: Vec<Tree> = Vec::with_capacity(jobs.len());
+            for j in jobs {
+                let t = decode(self.space, &j.configuration.values).map_err(|e| {
+                    irace::EvalError(format!(
+                        "configuration {} does not decode: {e}",
+                        j.configuration.id
+                    ))
+                })?;
+                trees.push(t);
+            }
+            let eval_jobs: Vec<bt_eval::Job> = trees
+                .iter()
+                .zip(jobs)
+                .map(|(tree, j)| bt_eval::Job { tree, seed: j.seed })
+                .collect();
+            let objectives = self
+                .session
+                .evaluator()
+                .try_evaluate(&eval_jobs)
+                .map_err(|e| irace::EvalError(e.to_string()))?;
+            // A run that could not be made (-inf) becomes +inf: irace rejects it.
+            Ok(objectives.into_iter().map(|o| -o).collect())
+        }
+    }
+
+    struct IraceObserver<'a, E> {
+        session: &'a DesignSession<E>,
+        alive: usize,
+        error: Option<String>,
+    }
+
+    impl<E: Evaluator> irace::Observer for IraceObserver<'_, E> {
+        fn race_step(&mut self, p: &irace::Progress) {
+            self.alive = p.alive;
+        }
+
+        fn iteration(&mut self, log: &irace::IterationLog) {
+            if self.error.is_some() {
+                return;
+            }
+            let elites = log
+                .elites
+                .iter()
+                .map(|e| {
+                    let a: cedrata::Assignment = e.values.0.iter().cloned().collect();
+                    Elite {
+                        tree: cedrata::decode(&a)
+                            .map(|t| bt_grammar::print_one_line(&t))
+                            .unwrap_or_else(|err| format!("<undecodable: {err}>")),
+                        mean: -e.mean_cost,
+                        instances: e.instances as u64,
+                    }
+                })
+                .collect();
+            match self.session.record_iteration(self.alive as u64, elites) {
+                Ok(entry) => kill_hook(entry.index),
+                Err(e) => self.error = Some(format!("cannot write the checkpoint: {e}")),
+            }
+        }
+    }
+
+    /// Cedrata-GE (`bt-ge`).
+    pub fn ge<E: Evaluator>(
+        session: &DesignSession<E>,
+        seeds_per_evaluation: Option<usize>,
+    ) -> Result<Best, String> {
+        let settings = session.settings();
+        let mut cfg = bt_ge::run::GeConfig {
+            budget: settings.budget,
+            ..Default::default()
+        };
+        if let Some(k) = seeds_per_evaluation {
+            cfg.seeds_per_evaluation = k;
+        }
+        let seeds = cfg.seeds_per_evaluation as u64;
+        let population = cfg.population as u64;
+        let mut error = None;
+        let result = bt_ge::run::run(&cfg, session.evaluator(), settings.seed, |rep| {
+            let elites = vec![Elite {
+                tree: rep.best_tree.clone(),
+                mean: rep.best_fitness,
+                instances: seeds,
+            }];
+            match session.record_iteration(population, elites) {
+                Ok(entry) => {
+                    kill_hook(entry.index);
+                    bt_ge::run::Control::Continue
+                }
+                Err(e) => {
+                    error = Some(format!("cannot write the checkpoint: {e}"));
+                    bt_ge::run::Control::Stop
+                }
+            }
+        });
+        if let Some(e) = error {
+            return Err(e);
+        }
+        let r = result.map_err(|e| format!("GE: {e}"))?;
+        Ok(Best {
+            tree: r.best,
+            mean: r.best_fitness,
+            instances: seeds,
+        })
+    }
+
+    /// Cedrata-GP (`bt-gp`).
+    pub fn gp<E: Evaluator>(
+        _session: &DesignSession<E>,
+        _seeds_per_evaluation: Option<usize>,
+    ) -> Result<Best, String> {
+        Err("--method gp is not available yet: the bt-gp library has not landed".into())
+    }
 }
