@@ -433,7 +433,7 @@ fn lex(src: &str) -> Result<Vec<Token>, ExprError> {
             i += 1;
             continue;
         }
-        let two = if i + 1 < b.len() { &src[i..i + 2] } else { "" };
+        let two = src.get(i..i + 2).unwrap_or("");
         let op2 = ["==", "!=", "<=", ">=", "&&", "||"]
             .iter()
             .find(|o| **o == two);

@@ -256,6 +256,8 @@ pub struct RunLog {
     pub experiments_used: u64,
     /// Why the run stopped.
     pub stop_reason: String,
+    /// Warnings (e.g. dropped forbidden initial configurations).
+    pub warnings: Vec<String>,
 }
 
 /// A final elite.
@@ -485,10 +487,22 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
             return Err(IraceError::InsufficientBudget { required, budget });
         }
         let mut all_initial = Vec::new();
-        for v in initial {
-            space
-                .validate(v)
-                .map_err(IraceError::InitialConfiguration)?;
+        let mut warnings = Vec::new();
+        for (k, v) in initial.iter().enumerate() {
+            if let Err(m) = space.validate(v) {
+                if space.is_forbidden(v) {
+                    // irace drops forbidden initial configurations with a warning.
+                    warnings.push(format!(
+                        "initial configuration {} is forbidden and was dropped",
+                        k + 1
+                    ));
+                    continue;
+                }
+                return Err(IraceError::InitialConfiguration(format!(
+                    "configuration {}: {m}",
+                    k + 1
+                )));
+            }
             let c = Configuration {
                 id: self.next_id,
                 values: v.clone(),
@@ -701,6 +715,7 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
                 iterations,
                 experiments_used: self.used_total,
                 stop_reason,
+                warnings,
             },
         })
     }
@@ -846,6 +861,9 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
             let ct = t + 1; // irace's current.task
             let mut which_alive: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
             let nb_alive = which_alive.len();
+            if res.len() <= t {
+                res.push(vec![None; n]);
+            }
             let mut which_exe = which_alive.clone();
             if elitist && is_elite.iter().any(|&p| p > 0) {
                 which_exe = which_alive
@@ -888,9 +906,6 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
                     sc.elitist_limit
                 ));
                 break;
-            }
-            if res.len() <= t {
-                res.push(vec![None; n]);
             }
             let which_elite_exe: Vec<usize> = which_exe
                 .iter()

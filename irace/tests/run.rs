@@ -216,6 +216,10 @@ fn never_exceeds_the_budget() {
                 sc.test_type = test;
                 sc.elitist = elitist;
                 sc.instances = [1, 7, 100][k % 3];
+                if k % 4 == 0 {
+                    sc.deterministic = true;
+                    sc.instances = [6, 12, 100][k % 3];
+                }
                 if ti == 1 {
                     sc.first_test = 6;
                     sc.each_test = 2;
@@ -532,4 +536,53 @@ fn replay_rejects_a_checkpoint_of_another_run() {
         err.to_string().contains("checkpoint does not match"),
         "{err}"
     );
+}
+
+#[test]
+fn forbidden_initial_configurations_are_dropped_with_a_warning() {
+    let space = ParameterSpace::new(
+        bench_space().params().to_vec(),
+        vec![Expr::parse(r#"algo == "a""#).unwrap()],
+    )
+    .unwrap();
+    let bad = vec![Value::Cat(0), Value::Int(3), Value::Real(0.5), Value::Na];
+    let good = space
+        .values_from_strs(&[("algo", "c"), ("n", "3"), ("x", "0.5")])
+        .unwrap();
+    let mut ev = noisy(&space);
+    let res = Irace::new(&space, &scenario(600))
+        .initial_configurations(vec![bad, good.clone()])
+        .run(1, &mut ev)
+        .unwrap();
+    assert_eq!(res.log.warnings.len(), 1);
+    assert_eq!(res.log.iterations[0].sampled[0].id, 1);
+    assert_eq!(res.log.iterations[0].sampled[0].values.0[0].1, "c");
+    // An invalid (not merely forbidden) one is an error.
+    let wrong = vec![Value::Cat(2), Value::Int(300), Value::Real(0.5), Value::Na];
+    let e = Irace::new(&space, &scenario(600))
+        .initial_configurations(vec![wrong])
+        .run(1, &mut ev);
+    assert!(matches!(e, Err(irace::IraceError::InitialConfiguration(_))));
+}
+
+#[test]
+fn parsers_never_panic_on_garbage() {
+    let alphabet: Vec<char> = "ab1.5 \"'()|,#%in&!=<>-+*/c\n\té€ñ[]_".chars().collect();
+    let mut state = 12345u64;
+    for len in 0..60 {
+        for _ in 0..200 {
+            let s: String = (0..len)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    alphabet[(state >> 33) as usize % alphabet.len()]
+                })
+                .collect();
+            let _ = Expr::parse(&s);
+            let _ = ParameterSpace::parse(&s);
+            let _ = ParameterSpace::parse(&format!("x \"\" c (a, b) | {s}"));
+            let _ = irace::paramfile::parse_forbidden(&s);
+        }
+    }
 }
