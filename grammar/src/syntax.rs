@@ -169,8 +169,14 @@ fn found(src: &str, t: Token) -> String {
     match t.tok {
         Tok::Eof => "end of file".into(),
         Tok::Other('\0') => "a NUL byte".into(),
-        Tok::Other(c) if c.is_whitespace() => format!("the whitespace character {c:?}"),
-        Tok::Other(c) if c.is_control() => format!("the control character {c:?}"),
+        Tok::Other(c) if c.is_whitespace() => {
+            format!("the whitespace character U+{:04X}", c as u32)
+        }
+        Tok::Other(c) if c.is_control() => format!("the control character U+{:04X}", c as u32),
+        Tok::Other('\u{feff}') => "a byte order mark (U+FEFF)".into(),
+        Tok::Other(c) if !c.is_alphanumeric() && !c.is_ascii_graphic() => {
+            format!("the character U+{:04X}", c as u32)
+        }
         _ => format!("`{}`", shorten(&src[t.span.range()])),
     }
 }

@@ -1,0 +1,276 @@
+//! End-to-end: hostile inputs get diagnostics and exit 1 (or 2 for usage errors), never a
+//! panic, a stack overflow or a hang. Each run has a deadline.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// Runs `btc ARGS` with `stdin`, killing it after 20 s.
+fn btc(args: &[&str], stdin: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn btc");
+    let mut input = child.stdin.take().expect("stdin");
+    let data = stdin.to_vec();
+    // Feed stdin from a thread: btc may stop reading early (size limit) or write a lot.
+    let feeder = std::thread::spawn(move || {
+        let _ = input.write_all(&data);
+    });
+    let start = Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            break;
+        }
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("btc {args:?} did not finish in 20 s");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = feeder.join();
+    child.wait_with_output().expect("output")
+}
+
+fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("btc-check-robustness-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).expect("write temp file");
+    p
+}
+
+/// Exit code and the codes of the JSON diagnostics of `btc check --format json` on a file.
+fn check_file(name: &str, bytes: &[u8]) -> (Option<i32>, Vec<String>, String) {
+    let p = temp_file(name, bytes);
+    let out = btc(
+        &["check", "--format", "json", p.to_str().expect("path")],
+        b"",
+    );
+    let codes = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("JSON line");
+            v["code"].as_str().unwrap_or_default().to_string()
+        })
+        .collect();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (out.status.code(), codes, stderr)
+}
+
+#[test]
+fn hundred_thousand_nested_braces() {
+    let src = "sequence {".repeat(100_000);
+    let (code, codes, _) = check_file("nested.bt", src.as_bytes());
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["nesting-too-deep"]);
+    let bare = "{".repeat(100_000) + &"}".repeat(100_000);
+    let (code, codes, _) = check_file("braces.bt", bare.as_bytes());
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["nesting-too-deep"]);
+}
+
+#[test]
+fn ten_megabyte_file() {
+    // A tree followed by 10 MB of comments: refused by size before parsing.
+    let mut src = String::from("selector { exploration(tau = 10) }\n");
+    while src.len() < 10 << 20 {
+        src.push_str("// padding padding padding padding padding padding padding padding\n");
+    }
+    let (code, codes, _) = check_file("huge.bt", src.as_bytes());
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["file-too-large"]);
+    // The same through stdin: btc stops reading at the limit.
+    let out = btc(&["check", "-"], src.as_bytes());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("file-too-large"));
+}
+
+#[test]
+fn three_megabyte_file_of_leaves_is_checked() {
+    // Under the limit, a huge invalid tree: a bounded number of structural errors.
+    let src = format!("selector {{ {} }}", "stop ".repeat(600_000));
+    let (code, codes, _) = check_file("leaves.bt", src.as_bytes());
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["too-many-children", "too-many-actions"]);
+}
+
+#[test]
+fn invalid_utf8() {
+    let (code, codes, stderr) = check_file("latin1.bt", b"selector { stop } // caf\xe9\n");
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["invalid-utf8"]);
+    let (_, _, human) = {
+        let p = temp_file("latin1-human.bt", b"selector { st\xffop }");
+        let out = btc(&["check", p.to_str().expect("path")], b"");
+        (
+            out.status.code(),
+            (),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    assert!(
+        human.contains("not valid UTF-8") && human.contains("0xff"),
+        "{human} {stderr}"
+    );
+}
+
+#[test]
+fn nul_bytes() {
+    let (code, codes, _) = check_file("nul.bt", b"selector { st\0op }");
+    assert_eq!(code, Some(1));
+    assert_eq!(codes, ["syntax-error"]);
+    let out = btc(&["check", "-"], b"selector {\0}");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("NUL byte"));
+    // A NUL inside a comment is just a character of the comment.
+    let (code, _, _) = check_file("nul-comment.bt", b"// \0\nselector { stop }");
+    assert_eq!(code, Some(0));
+}
+
+#[test]
+fn thirty_digit_numbers() {
+    for (src, code) in [
+        (
+            "selector { exploration(tau = 123456789012345678901234567890) }",
+            "out-of-domain",
+        ),
+        (
+            "selector { exploration(tau = -123456789012345678901234567890) }",
+            "out-of-domain",
+        ),
+        (
+            "selector { black_floor(beta = 123456789012345678901234567890.5) }",
+            "out-of-domain",
+        ),
+        ("selector { black_floor(beta = 1e400) }", "out-of-domain"),
+        (
+            "selector { emit_signal(s = 000000000000000000000000000001) }",
+            "",
+        ),
+    ] {
+        let (status, codes, _) = check_file("digits.bt", src.as_bytes());
+        if code.is_empty() {
+            assert_eq!(status, Some(0), "{src}: {codes:?}");
+        } else {
+            assert_eq!((status, codes), (Some(1), vec![code.to_string()]), "{src}");
+        }
+    }
+}
+
+#[test]
+fn a_long_identifier_is_shortened_in_messages() {
+    let name = "x".repeat(1_000_000);
+    let src = format!("selector {{ {name} }}");
+    let (code, codes, _) = check_file("ident.bt", src.as_bytes());
+    assert_eq!((code, codes), (Some(1), vec!["unknown-module".to_string()]));
+    let p = temp_file("ident2.bt", src.as_bytes());
+    let out = btc(
+        &["check", "--format", "json", p.to_str().expect("path")],
+        b"",
+    );
+    assert!(out.stdout.len() < 10_000, "message holds the whole name");
+}
+
+#[test]
+fn empty_and_blank_files() {
+    for src in ["", "   \n\n", "// just a comment\n"] {
+        let (code, codes, _) = check_file("empty.bt", src.as_bytes());
+        assert_eq!(
+            (code, codes),
+            (Some(1), vec!["empty-file".to_string()]),
+            "{src:?}"
+        );
+    }
+}
+
+#[test]
+fn missing_file_is_a_usage_error() {
+    let out = btc(&["check", "/nonexistent/dir/tree.bt"], b"");
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cannot read `/nonexistent/dir/tree.bt`"),
+        "{stderr}"
+    );
+    // A directory is not readable as a file either.
+    let out = btc(
+        &["check", std::env::temp_dir().to_str().expect("path")],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    assert_eq!(btc(&["check"], b"").status.code(), Some(2));
+    assert_eq!(
+        btc(&["check", "--format", "xml", "-"], b"").status.code(),
+        Some(2)
+    );
+    assert_eq!(btc(&["check", "--bogus", "-"], b"").status.code(), Some(2));
+}
+
+#[test]
+fn stdin_and_several_files() {
+    let ok = btc(&["check", "-"], b"selector { stop }");
+    assert_eq!(ok.status.code(), Some(0));
+    assert!(ok.stderr.is_empty() && ok.stdout.is_empty());
+    let good = temp_file("good.bt", b"selector { stop }");
+    let bad = temp_file("bad.bt", b"selector { stop(x = 1) }");
+    let out = btc(
+        &[
+            "check",
+            "--format",
+            "json",
+            good.to_str().expect("p"),
+            bad.to_str().expect("p"),
+        ],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(stdout.lines().count(), 1);
+    assert!(
+        stdout.contains("bad.bt") && stdout.contains("unknown-parameter"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn random_garbage_never_crashes() {
+    // A bounded in-process mutation fuzz lives in grammar's tests; here a few hostile
+    // byte strings go through the whole process.
+    for src in [
+        &b"selector {{{{ ((((( ))))) }"[..],
+        b"sequence* {selector* {sequence* {selector* {stop}}}}",
+        b"selector { exploration(tau = 1e999999999) }",
+        b"selector { exploration(tau = --5) }",
+        b"selector { exploration(,) }",
+        b"selector { exploration(tau = 5,,) }",
+        b"\xef\xbb\xbfselector { stop }",
+        b"selector\x0b{ stop }",
+        b"selector { \xe2\x80\x8b stop }",
+        b"}}}}}}}}",
+        b"selector { sequence",
+    ] {
+        let out = btc(&["check", "-"], src);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{:?}",
+            String::from_utf8_lossy(src)
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("error["), "{stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("Rule::"),
+            "{stderr}"
+        );
+    }
+}
