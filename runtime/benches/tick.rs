@@ -2,7 +2,8 @@
 //! reference-style tree on synthetic sensor readings (20 robots, packets at the design
 //! noise's 15 % delivery rate, a black patch now and then, walls now and then).
 //!
-//! Run with `cargo bench -p bt-runtime --bench tick`.
+//! Run with `cargo bench -p bt-runtime --bench tick`. Wall times are best of 5; on a loaded
+//! machine count instructions instead: `BTC_BENCH_STEPS=100000 valgrind --tool=callgrind …`.
 
 use bt_runtime::{Interpreter, Profile, Program, RabPacket, RawSensors, Robot, TickEngine};
 use rand::{Rng, SeedableRng};
@@ -86,7 +87,11 @@ fn main() {
         let mut robots: Vec<Robot> = (0..ROBOTS)
             .map(|id| Robot::new(&program, id, 1000 + id as u64))
             .collect();
-        let steps = 2_000_000;
+        // BTC_BENCH_STEPS shortens the run (e.g. under valgrind for instruction counts).
+        let steps = std::env::var("BTC_BENCH_STEPS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(2_000_000usize);
         println!("profile {}", profile.name);
         bench("control_step (view + tick)", steps, |i| {
             let r = &mut robots[i % ROBOTS as usize];

@@ -21,7 +21,6 @@
 
 use crate::io::{RawSensors, GROUND_SENSORS, PROXIMITY_SENSORS};
 use crate::profile::Profile;
-use std::collections::VecDeque;
 use std::f64::consts::PI;
 
 /// Number of raw ground triples the filter keeps.
@@ -133,6 +132,8 @@ pub struct Message {
     /// of `length · unit`, the same bits as `Vec2::polar(length, bearing)` without a
     /// `sin_cos` per message per query.
     pub unit: Vec2,
+    /// 1/(1 + range_cm), the attraction weight: the attraction is Σ α·weight·unit.
+    pub weight: f64,
 }
 
 /// Whether a message signal answers a query (`SIGNAL_ANY` = any non-zero signal).
@@ -150,10 +151,13 @@ pub fn signal_matches(message: u8, query: u8) -> bool {
 pub struct View {
     /// (cos, sin) of each proximity sensor's angle for this profile.
     proximity_units: [Vec2; PROXIMITY_SENSORS],
-    ground_window: [[f64; GROUND_SENSORS]; GROUND_WINDOW],
-    /// Triples received so far, capped at the window.
-    ground_filled: usize,
-    /// Where the next triple goes (ring buffer).
+    /// (black, white) value counts of each triple in the window (ring buffer; slots not
+    /// yet filled count 0, which is how "use what there is" falls out).
+    ground_counts: [(u8, u8); GROUND_WINDOW],
+    /// Sums of `ground_counts`, kept up to date on each push.
+    ground_black: u32,
+    ground_white: u32,
+    /// Where the next triple goes.
     ground_next: usize,
     ground: f64,
     proximity_value: f64,
@@ -162,7 +166,10 @@ pub struct View {
     /// polar(Value, Angle), kept so the modules need no trigonometry.
     proximity_vector: Vec2,
     neighbours: u32,
-    messages: VecDeque<Message>,
+    /// Oldest first; stamps never decrease, so expiry drops a prefix: the buffer is
+    /// `messages[first_live..]`.
+    messages: Vec<Message>,
+    first_live: usize,
     clock: u32,
 }
 
@@ -178,15 +185,17 @@ impl View {
                 };
                 angles.map(|a| Vec2::polar(1.0, a))
             },
-            ground_window: [[0.0; GROUND_SENSORS]; GROUND_WINDOW],
-            ground_filled: 0,
+            ground_counts: [(0, 0); GROUND_WINDOW],
+            ground_black: 0,
+            ground_white: 0,
             ground_next: 0,
             ground: 0.5,
             proximity_value: 0.0,
             proximity_sum: Vec2::ZERO,
             proximity_vector: Vec2::ZERO,
             neighbours: 0,
-            messages: VecDeque::with_capacity(64),
+            messages: Vec::with_capacity(128),
+            first_live: 0,
             clock: 0,
         }
     }
@@ -207,45 +216,44 @@ impl View {
                 continue;
             }
             // One packet per sender per tick: keep the first.
-            let seen = self
-                .messages
+            let seen = self.messages[first_new..]
                 .iter()
-                .skip(first_new)
                 .any(|m| m.sender == p.sender);
             if seen {
                 continue;
             }
-            self.messages.push_back(Message {
+            self.messages.push(Message {
                 stamp: self.clock,
                 sender: p.sender,
                 range_cm: p.range_cm,
                 bearing: p.bearing,
                 signal: p.signal,
                 unit: Vec2::polar(1.0, p.bearing),
+                weight: 1.0 / (1.0 + p.range_cm),
             });
         }
         self.neighbours = (self.messages.len() - first_new) as u32;
         // Keep stamps >= now − 10: the current tick and the previous 10.
         let oldest = self.clock.saturating_sub(MESSAGE_BUFFER_TICKS - 1);
-        while self.messages.front().is_some_and(|m| m.stamp < oldest) {
-            self.messages.pop_front();
+        self.first_live += self.live().partition_point(|m| m.stamp < oldest);
+        // Compact rarely: one memmove per ~64 expired messages instead of one per tick.
+        if self.first_live >= 64 {
+            self.messages.drain(..self.first_live);
+            self.first_live = 0;
         }
     }
 
     fn push_ground(&mut self, triple: [f64; GROUND_SENSORS]) {
-        self.ground_window[self.ground_next] = triple;
+        let black = triple.iter().filter(|&&v| v < GROUND_BLACK_BELOW).count() as u8;
+        let white = triple.iter().filter(|&&v| v > GROUND_WHITE_ABOVE).count() as u8;
+        let (old_black, old_white) = self.ground_counts[self.ground_next];
+        self.ground_counts[self.ground_next] = (black, white);
         self.ground_next = (self.ground_next + 1) % GROUND_WINDOW;
-        self.ground_filled = (self.ground_filled + 1).min(GROUND_WINDOW);
-        let (mut black, mut white) = (0usize, 0usize);
-        for t in &self.ground_window[..self.ground_filled] {
-            for &v in t {
-                black += (v < GROUND_BLACK_BELOW) as usize;
-                white += (v > GROUND_WHITE_ABOVE) as usize;
-            }
-        }
-        self.ground = if black > GROUND_MAJORITY {
+        self.ground_black = self.ground_black + black as u32 - old_black as u32;
+        self.ground_white = self.ground_white + white as u32 - old_white as u32;
+        self.ground = if self.ground_black > GROUND_MAJORITY as u32 {
             0.0
-        } else if white > GROUND_MAJORITY {
+        } else if self.ground_white > GROUND_MAJORITY as u32 {
             1.0
         } else {
             0.5
@@ -298,9 +306,15 @@ impl View {
     pub fn clock(&self) -> u32 {
         self.clock
     }
+    /// The live part of the buffer.
+    #[inline]
+    fn live(&self) -> &[Message] {
+        self.messages.get(self.first_live..).unwrap_or(&[])
+    }
+
     /// The buffered messages, oldest first.
     pub fn messages(&self) -> impl Iterator<Item = &Message> {
-        self.messages.iter()
+        self.live().iter()
     }
 
     /// `ObstacleInFront()`: Value ≥ 0.5 and Angle within [−π/2, π/2].
@@ -311,17 +325,15 @@ impl View {
 
     /// `AttractionToNeighbours(α)`: Σ polar(α/(1+range), bearing) over the buffer.
     pub fn attraction_to_neighbours(&self, alpha: f64) -> Vec2 {
-        self.messages.iter().fold(Vec2::ZERO, |acc, m| {
-            acc + m.unit.scale(alpha / (1.0 + m.range_cm))
-        })
+        self.live()
+            .iter()
+            .fold(Vec2::ZERO, |acc, m| acc + m.unit.scale(alpha * m.weight))
     }
 
     /// Whether any buffered message matches (`NumberSignalMatching(s) > 0`).
     #[inline]
     pub fn receiving(&self, signal: u8) -> bool {
-        self.messages
-            .iter()
-            .any(|m| signal_matches(m.signal, signal))
+        self.live().iter().any(|m| signal_matches(m.signal, signal))
     }
 
     /// One pass over the matching messages: their number, the attraction
@@ -335,12 +347,12 @@ impl View {
     ) -> (u32, Vec2, Vec2) {
         let (mut n, mut attraction, mut com) = (0u32, Vec2::ZERO, Vec2::ZERO);
         for m in self
-            .messages
+            .live()
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
         {
             n += 1;
-            attraction = attraction + m.unit.scale(alpha / (1.0 + m.range_cm));
+            attraction = attraction + m.unit.scale(alpha * m.weight);
             com = com + m.unit.scale(m.range_cm);
         }
         if averaged && n > 0 {
@@ -351,7 +363,7 @@ impl View {
 
     /// `NumberSignalMatching(s)`: buffered messages (not robots) whose signal matches.
     pub fn signal_matching_count(&self, signal: u8) -> u32 {
-        self.messages
+        self.live()
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
             .count() as u32
@@ -359,19 +371,17 @@ impl View {
 
     /// `AttractionToSignalMatching(α, s)`: the attraction over the matching messages only.
     pub fn attraction_to_signal_matching(&self, alpha: f64, signal: u8) -> Vec2 {
-        self.messages
+        self.live()
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
-            .fold(Vec2::ZERO, |acc, m| {
-                acc + m.unit.scale(alpha / (1.0 + m.range_cm))
-            })
+            .fold(Vec2::ZERO, |acc, m| acc + m.unit.scale(alpha * m.weight))
     }
 
     /// `SignalMatchingCenterOfMass(s)`: Σ polar(range, bearing) over the matching messages,
     /// divided by their number when `averaged` (paper), left as a sum otherwise (quirk 3).
     pub fn signal_matching_centre_of_mass(&self, signal: u8, averaged: bool) -> Vec2 {
         let (sum, n) = self
-            .messages
+            .live()
             .iter()
             .filter(|m| signal_matches(m.signal, signal))
             .fold((Vec2::ZERO, 0u32), |(acc, n), m| {
@@ -559,6 +569,40 @@ mod tests {
         view.update(0, &RawSensors::default()); // tick 12: stamp 1 < 12 − 10
         assert_eq!(view.signal_matching_count(3), 0);
         assert_eq!(view.messages().count(), 0);
+    }
+
+    #[test]
+    fn every_derived_quantity_ignores_expired_messages() {
+        let mut view = View::new(&Profile::paper());
+        let old = RawSensors {
+            packets: vec![packet(1, 10.0, 0.0, 3)],
+            ..RawSensors::default()
+        };
+        view.update(0, &old);
+        // Enough ticks for the compaction threshold to be crossed too.
+        for _ in 0..200 {
+            view.update(0, &RawSensors::default());
+        }
+        assert_eq!(view.messages().count(), 0);
+        assert_eq!(view.signal_matching_count(3), 0);
+        assert!(!view.receiving(SIGNAL_ANY));
+        assert_eq!(view.attraction_to_neighbours(3.0), Vec2::ZERO);
+        assert_eq!(view.attraction_to_signal_matching(3.0, 3), Vec2::ZERO);
+        assert_eq!(view.signal_matching_centre_of_mass(3, false), Vec2::ZERO);
+        assert_eq!(view.signal_matching_summary(3.0, 3, true).0, 0);
+        // Many messages over many ticks: the live part is always the last 11 ticks.
+        for t in 0..300u32 {
+            let s = RawSensors {
+                packets: (1..=(t % 5) as u16)
+                    .map(|i| packet(i, 5.0, 0.1, 1))
+                    .collect(),
+                ..RawSensors::default()
+            };
+            view.update(0, &s);
+            let want: u32 = (t.saturating_sub(10)..=t).map(|k| k % 5).sum();
+            assert_eq!(view.signal_matching_count(1), want, "tick {t}");
+            assert_eq!(view.signal_matching_summary(1.0, 1, false).0, want);
+        }
     }
 
     #[test]
