@@ -64,7 +64,7 @@ pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
     let mut lines = Vec::new();
     layout(&mut lines, &tree.root, 0);
     let mut leading: Vec<Vec<&Comment>> = vec![Vec::new(); lines.len() + 1];
-    let mut trailing: Vec<Vec<&str>> = vec![Vec::new(); lines.len()];
+    let mut trailing: Vec<Option<&str>> = vec![None; lines.len()];
     for c in comments {
         let at = c.span.start;
         let next = lines.partition_point(|l| l.anchor <= at);
@@ -75,11 +75,13 @@ pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
         if c.own_line {
             leading[inside_leaf.unwrap_or(next)].push(c);
         } else {
+            // An end-of-line comment ends the printed line of the node it followed; a
+            // second one for the same line (several lines of one leaf) goes on its own
+            // line after it.
             let i = lines.partition_point(|l| l.anchor < at).saturating_sub(1);
-            if let Some(t) = trailing.get_mut(i) {
-                t.push(&c.text);
-            } else {
-                leading[next].push(c);
+            match trailing.get_mut(i) {
+                Some(t @ None) => *t = Some(&c.text),
+                _ => leading[(i + 1).min(lines.len())].push(c),
             }
         }
     }
@@ -104,7 +106,7 @@ pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
         }
         push_indent(&mut out, line.indent);
         out.push_str(&line.text);
-        for t in &trailing[i] {
+        if let Some(t) = trailing[i] {
             out.push(' ');
             out.push_str(t);
         }
