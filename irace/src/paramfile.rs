@@ -304,7 +304,6 @@ fn parse_line(line: &str, ln: usize, col0: usize) -> Result<Parameter, SpaceErro
     }
     c.skip_ws();
     // Type.
-    let type_start = c.pos;
     let ty = ["i,log", "r,log", "c", "i", "r", "o"]
         .into_iter()
         .find(|t| c.rest().starts_with(t) && c.rest()[t.len()..].starts_with(char::is_whitespace))
@@ -379,7 +378,6 @@ fn parse_line(line: &str, ln: usize, col0: usize) -> Result<Parameter, SpaceErro
             }
         }
     };
-    let _ = type_start;
     // Condition.
     let mut condition = None;
     if c.rest().starts_with('|') {

@@ -523,7 +523,9 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
         let stop_reason;
         loop {
             let j = self.iteration;
-            let first = j == 1;
+            // irace's `firstRace` (iterations skipped by `nbConfigurations`
+            // can make the first race happen at j > 1).
+            let first = iterations.is_empty();
             if remaining == 0 {
                 stop_reason = "budget exhausted".to_string();
                 break;
@@ -539,7 +541,9 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
             let b_j = if sc.nb_experiments_per_iteration == 0 {
                 remaining / (self.n_iterations - j + 1) as u64
             } else {
-                sc.nb_experiments_per_iteration
+                // Capped by what remains, so the budget is never exceeded
+                // (irace would overrun it here).
+                sc.nb_experiments_per_iteration.min(remaining)
             };
             let (n_el, t_old, tn) = if sc.elitist && !first {
                 (elites.len() as u64, self.rows as u64, t_new)
@@ -846,7 +850,6 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
         let mut used: u64 = 0;
         let mut no_elim = 0usize;
         let mut stop: Option<String> = None;
-        let mut last_task = 0;
         let all_evaluated = |res: &Vec<Vec<Option<f64>>>, alive: &[bool]| -> bool {
             if !elitist {
                 return true;
@@ -857,7 +860,6 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
             })
         };
         for t in 0..n_tasks {
-            last_task = t + 1;
             let ct = t + 1; // irace's current.task
             let mut which_alive: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
             let nb_alive = which_alive.len();
@@ -1009,7 +1011,6 @@ impl<'r, E: Evaluator + ?Sized, O: Observer + ?Sized> Runner<'r, E, O> {
                 best_mean,
             });
         }
-        let _ = last_task;
         let stop = stop.unwrap_or_else(|| format!("all instances ({n_tasks}) evaluated"));
         // Drop rows without results; rank the alive configurations.
         let kept: Vec<usize> = (0..res.len())
