@@ -86,12 +86,16 @@ pub fn convergence_svg(title: &str, series: &[Series]) -> Result<String, String>
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
                 });
+            // A mark at each improvement, so a one-iteration run is visible too.
+            chart
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                .map_err(|e| e.to_string())?;
         }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
@@ -124,13 +128,17 @@ pub fn boxplot_svg(title: &str, groups: &[Group]) -> Result<String, String> {
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
-            .x_label_area_size(40)
+            .x_label_area_size(64)
             .y_label_area_size(70)
             .build_cartesian_2d(labels.as_slice().into_segmented(), y_lo as f32..y_hi as f32)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .x_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(s) | SegmentValue::Exact(s) => s.to_string(),
+                SegmentValue::Last => String::new(),
+            })
             .y_desc("objective")
             .draw()
             .map_err(|e| e.to_string())?;
@@ -160,16 +168,16 @@ pub fn boxplot_svg(title: &str, groups: &[Group]) -> Result<String, String> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        // Legend, drawn by hand: boxplots have no series labels.
+        // Legend, drawn by hand below the axis (boxplots have no series labels).
         let legend = [("simulation", sim_colour), ("pseudo-reality", pr_colour)];
         for (i, (name, colour)) in legend.iter().enumerate() {
-            let y = 40 + 18 * i as i32;
+            let (x, y) = (300 + 150 * i as i32, 462);
             root.draw(&Rectangle::new(
-                [(640, y - 6), (654, y + 6)],
+                [(x, y - 6), (x + 14, y + 6)],
                 colour.stroke_width(2),
             ))
             .map_err(|e| e.to_string())?;
-            root.draw(&Text::new(*name, (660, y - 7), ("sans-serif", 14)))
+            root.draw(&Text::new(*name, (x + 20, y - 7), ("sans-serif", 14)))
                 .map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;

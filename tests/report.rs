@@ -1,0 +1,99 @@
+//! `btc report` end to end on design logs written as `btc design --log` writes them.
+
+use bt_eval::log::{DesignLog, DesignSettings, Elite, IterationEntry};
+use std::process::Command;
+
+fn log(method: &str, seed: u64, tree: &str, means: &[f64]) -> DesignLog {
+    let mut l = DesignLog::new(DesignSettings {
+        method: method.into(),
+        mission: "marker-aggregation".into(),
+        seed,
+        budget: 1000,
+        noise: "design".into(),
+        profile: "paper".into(),
+        ticks: Some(200),
+        robots: Some(10),
+        options: Default::default(),
+    });
+    for (i, m) in means.iter().enumerate() {
+        l.iterations.push(IterationEntry {
+            index: i as u64 + 1,
+            runs_used: 100 * (i as u64 + 1),
+            evaluations_requested: 100 * (i as u64 + 1),
+            alive: 5,
+            elites: vec![Elite {
+                tree: tree.into(),
+                mean: *m,
+                instances: 5,
+            }],
+        });
+    }
+    l.best_tree = Some(tree.into());
+    l.best_mean = means.last().copied();
+    l.finished = true;
+    l
+}
+
+#[test]
+fn one_log_gives_a_convergence_plot_several_give_boxplots() {
+    let dir = std::env::temp_dir().join(format!("btc-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trees = [
+        "selector { exploration(tau = 10) }",
+        "selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 50) }",
+    ];
+    let mut paths = Vec::new();
+    for (i, method) in ["irace", "irace", "gp", "gp"].iter().enumerate() {
+        let p = dir.join(format!("{method}-{i}.json"));
+        std::fs::write(
+            &p,
+            log(method, i as u64, trees[i % 2], &[10.0, 20.0, 25.0]).to_json(),
+        )
+        .unwrap();
+        paths.push(p);
+    }
+    let btc = env!("CARGO_BIN_EXE_btc");
+    let out = Command::new(btc)
+        .arg("report")
+        .arg(&paths[0])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = String::from_utf8(out.stdout).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("irace seed 0"));
+
+    let out = Command::new(btc)
+        .arg("report")
+        .args(&paths)
+        .args(["--assess-runs", "2", "-o"])
+        .arg(dir.join("box.svg"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.join("box.svg")).unwrap();
+    assert!(svg.contains("pseudo-reality"));
+    let lines: Vec<&str> = svg.lines().map(str::trim).collect();
+    assert!(
+        lines.contains(&"gp") && lines.contains(&"irace"),
+        "method labels"
+    );
+    // Each design was assessed in both noise models.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.matches("pseudo-reality").count(), 4, "{stderr}");
+
+    // Not a log: rejected with a message.
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{}").unwrap();
+    let out = Command::new(btc).arg("report").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a btc design log"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
