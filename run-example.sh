@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Set up btc and run its main job on a built-in example:
+#   1. build btc (release);
+#   2. check, lint and simulate the paper's MARKER AGGREGATION reference design;
+#   3. design a tree for the mission with irace on a small budget (2 000 simulation runs);
+#   4. draw the designed tree and write a browser replay of one of its runs.
+# Everything lands in ./example-output/.
+set -euo pipefail
+cd "$(dirname "$0")"
+if ! command -v cargo >/dev/null 2>&1; then
+    echo "error: btc needs a Rust toolchain (cargo); see https://rustup.rs" >&2
+    exit 1
+fi
+cargo build --release --quiet
+btc=./target/release/btc
+out=example-output
+mkdir -p "$out"
+
+echo "== check and lint examples/marker-aggregation.bt"
+$btc check examples/marker-aggregation.bt
+$btc lint examples/marker-aggregation.bt
+
+echo "== simulate it on 10 seeds"
+$btc simulate examples/marker-aggregation.bt --mission marker-aggregation --runs 10
+
+echo "== design a tree with irace (budget: 2000 simulation runs)"
+$btc design --method irace --mission marker-aggregation --budget 2000 --seed 1 \
+    --out "$out/best.bt" --log "$out/run.json" --no-checkpoint
+cat "$out/best.bt"
+
+echo "== pictures"
+$btc render "$out/best.bt" -o "$out/best.svg"
+$btc simulate "$out/best.bt" --mission marker-aggregation --seed 1 --replay "$out/replay.html"
+$btc report "$out/run.json" -o "$out/convergence.svg"
+echo "wrote $out/best.bt, $out/best.svg, $out/replay.html (open it in a browser), $out/convergence.svg"
