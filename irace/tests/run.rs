@@ -586,3 +586,42 @@ fn parsers_never_panic_on_garbage() {
         }
     }
 }
+
+#[test]
+fn scenario_overrides() {
+    let space = bench_space();
+    let mut ev = noisy(&space);
+    let sc = Scenario {
+        nb_iterations: 2,
+        min_nb_survival: 2,
+        ..scenario(1000)
+    };
+    let res = Irace::new(&space, &sc).run(4, &mut ev).unwrap();
+    assert!(res.log.iterations.len() <= 2);
+    assert_eq!(res.log.min_survival, 2);
+    assert_eq!(res.log.n_iterations, 2);
+    let sc = Scenario {
+        nb_configurations: 10,
+        nb_experiments_per_iteration: 300,
+        ..scenario(1000)
+    };
+    let res = Irace::new(&space, &sc).run(4, &mut ev).unwrap();
+    assert!(res
+        .log
+        .iterations
+        .iter()
+        .all(|i| i.n_configurations == 10 && i.budget <= 300));
+    assert!(res.log.experiments_used <= 1000);
+    let mut sc = scenario(1000);
+    assert_eq!(sc.set_irace_option("testType", "\"t-test-holm\""), Ok(true));
+    assert_eq!(sc.set_irace_option("firstTest", "6"), Ok(true));
+    assert_eq!(sc.set_irace_option("elitist", "0"), Ok(true));
+    assert_eq!(sc.set_irace_option("targetRunner", "\"./run\""), Ok(false));
+    assert!(sc.set_irace_option("digits", "x").is_err());
+    assert_eq!(
+        (sc.test_type, sc.first_test, sc.elitist),
+        (TestType::TTestHolm, 6, false)
+    );
+    let res = Irace::new(&space, &sc).run(4, &mut ev).unwrap();
+    assert!(res.log.experiments_used <= 1000);
+}
