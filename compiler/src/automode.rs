@@ -65,8 +65,6 @@
 //!   bounded whatever the input.
 
 pub mod lexer;
-#[cfg(test)]
-pub(crate) mod random_trees;
 
 use bt_grammar::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamSpec, ParamType, Signal, Value};

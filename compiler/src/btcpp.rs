@@ -173,7 +173,11 @@ pub fn export(tree: &Tree, tree_id: &str) -> String {
                 ParamType::Real { .. } => "double",
                 ParamType::Signal { .. } => "std::string",
             };
-            let doc = format!("{}; {}", p.doc, describe_domain(p.ty));
+            let doc = match p.ty {
+                // The doc of a signal already says its domain.
+                ParamType::Signal { .. } => p.doc.to_string(),
+                _ => format!("{}; {}", p.doc, describe_domain(p.ty)),
+            };
             let _ = writeln!(
                 out,
                 "      <input_port name=\"{}\" type=\"{ty}\" default=\"{}\">{}</input_port>",
@@ -604,7 +608,6 @@ fn lower(n: &roxmltree::Node, depth: usize, problems: &mut Vec<Problem>) -> Opti
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::automode::random_trees;
     use bt_grammar::{parse_and_check, print, print_one_line};
 
     fn tree(src: &str) -> Tree {
@@ -725,9 +728,10 @@ mod tests {
 
     #[test]
     fn round_trip_on_random_trees() {
-        let mut rng = random_trees::Rng::new(0xb7c99);
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0xb7c99);
         for i in 0..1500 {
-            let t = random_trees::tree(&mut rng);
+            let t = bt_grammar::random::random_tree(&mut rng);
             let xml = export(&t, "MainTree");
             let back = imported(&xml);
             assert!(back.same(&t), "tree {i}:\n{xml}");

@@ -231,9 +231,10 @@ fn reals_round_trip_exactly() {
 
 #[test]
 fn round_trip_on_random_trees() {
-    let mut rng = random_trees::Rng::new(0x5eed);
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
     for i in 0..2000 {
-        let t = random_trees::tree(&mut rng);
+        let t = bt_grammar::random::random_tree(&mut rng);
         // Every generated tree is a checked tree.
         let canonical = tree(&bt_grammar::print(&t));
         assert!(canonical.same(&t), "tree {i}");
