@@ -269,6 +269,12 @@ impl Design {
             resume: args.resume,
             show_progress: !args.quiet,
         };
+        // The cache key's canonicaliser: pruning never changes a run, so trees that differ
+        // only in never-ticked nodes share their simulations (and the pruned tree is what is
+        // simulated).
+        let prune = move |tree: &Tree| {
+            bt_compiler::prune::prune(tree, &profile).map_or_else(|_| tree.clone(), |p| p.tree)
+        };
         let session = match DesignSession::start(simulator, prune, config) {
             Ok(s) => s,
             Err(e) => {
@@ -324,12 +330,6 @@ impl Design {
         summary(&log, &best.tree, args.json);
         super::OK
     }
-}
-
-/// The cache key's canonicaliser. Pruning never changes a run, so trees that differ only in
-/// never-ticked nodes share their simulations.
-fn prune(tree: &Tree) -> Tree {
-    tree.clone()
 }
 
 fn summary(log: &DesignLog, best: &Tree, json: bool) {
@@ -537,8 +537,11 @@ mod methods {
         seeds_per_evaluation: Option<usize>,
     ) -> Result<Best, String> {
         let settings = session.settings();
+        // The session's cache keeps the budget in simulations run, and GE pays through it
+        // (`Evaluator::remaining`). GE's own count is of runs *requested* (cache hits
+        // included), so it must not end the run first: give it no limit of its own.
         let mut cfg = bt_ge::run::GeConfig {
-            budget: settings.budget,
+            budget: u64::MAX / 4,
             ..Default::default()
         };
         if let Some(k) = seeds_per_evaluation {

@@ -1,0 +1,359 @@
+//! End-to-end: `btc design` as a user runs it. Same seed → same tree whatever the number of
+//! threads; the budget of simulation runs is never exceeded; a run killed after k iterations
+//! (test hook) or by SIGKILL at any moment and resumed ends exactly as an uninterrupted run;
+//! the Cedrata parameter file parses with btc's irace and its assignments decode.
+//!
+//! Runs are tiny (4 robots, 60 ticks, budgets of a few hundred runs) to keep CI quick.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// A small world for quick runs.
+const TINY: &[&str] = &[
+    "--mission",
+    "marker-aggregation",
+    "--ticks",
+    "60",
+    "--robots",
+    "4",
+    "--quiet",
+];
+
+fn btc(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_btc"));
+    cmd.current_dir(dir)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().expect("spawn btc")
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("btc-design-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// The log without the fields that legitimately differ between equal runs.
+fn search(path: &Path) -> serde_json::Value {
+    let s = std::fs::read_to_string(path).expect("log");
+    let mut v: serde_json::Value = serde_json::from_str(&s).expect("log is JSON");
+    let o = v.as_object_mut().expect("log is an object");
+    o.remove("wall_time_s");
+    o.remove("simulations_replayed");
+    v
+}
+
+fn design(dir: &Path, method_args: &[&str], tag: &str, env: &[(&str, &str)]) -> Output {
+    let out = format!("{tag}.bt");
+    let log = format!("{tag}.json");
+    let mut args = vec!["design"];
+    args.extend_from_slice(method_args);
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(&["--out", &out, "--log", &log]);
+    btc(dir, &args, env)
+}
+
+const IRACE: &[&str] = &[
+    "--method",
+    "irace",
+    "--budget",
+    "400",
+    "--iterations",
+    "2",
+    "--seed",
+    "3",
+];
+const GE: &[&str] = &[
+    "--method",
+    "ge",
+    "--budget",
+    "300",
+    "--seeds-per-evaluation",
+    "2",
+    "--seed",
+    "5",
+];
+
+fn same_whatever_threads(method: &[&str], tag: &str) {
+    let d = temp_dir(tag);
+    let one = design(&d, method, "one", &[("RAYON_NUM_THREADS", "1")]);
+    assert_eq!(one.status.code(), Some(0), "{}", text(&one));
+    let two = design(&d, method, "two", &[("RAYON_NUM_THREADS", "2")]);
+    assert_eq!(two.status.code(), Some(0), "{}", text(&two));
+    let a = std::fs::read_to_string(d.join("one.bt")).expect("one.bt");
+    let b = std::fs::read_to_string(d.join("two.bt")).expect("two.bt");
+    assert_eq!(a, b);
+    let la = search(&d.join("one.json"));
+    assert_eq!(la, search(&d.join("two.json")));
+    // The budget counts simulations run and is never exceeded.
+    let budget = la["budget"].as_u64().expect("budget");
+    let used = la["simulations_run"].as_u64().expect("simulations_run");
+    assert!(used > 0 && used <= budget, "{used} of {budget}");
+    assert!(la["evaluations_requested"].as_u64().expect("requested") >= used);
+    assert!(la["finished"].as_bool().expect("finished"));
+    assert!(!la["iterations"].as_array().expect("iterations").is_empty());
+    // The best tree is a valid, canonical Cedrata tree.
+    let check = btc(&d, &["check", "one.bt"], &[]);
+    assert_eq!(check.status.code(), Some(0), "{}", text(&check));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn irace_same_seed_same_tree_with_1_and_2_threads() {
+    same_whatever_threads(IRACE, "irace-threads");
+}
+
+#[test]
+fn ge_same_seed_same_tree_with_1_and_2_threads() {
+    same_whatever_threads(GE, "ge-threads");
+}
+
+fn resume_after_hook(method: &[&str], tag: &str, k: &str) {
+    let d = temp_dir(tag);
+    let whole = design(&d, method, "whole", &[]);
+    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole));
+    let killed = design(
+        &d,
+        method,
+        "part",
+        &[("BTC_DESIGN_KILL_AFTER_ITERATIONS", k)],
+    );
+    assert_eq!(killed.status.code(), Some(137), "{}", text(&killed));
+    assert!(!d.join("part.bt").exists(), "a killed run wrote its result");
+    let mut resume = method.to_vec();
+    resume.push("--resume");
+    let resumed = design(&d, &resume, "part", &[]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed));
+    assert_eq!(
+        std::fs::read_to_string(d.join("whole.bt")).expect("whole.bt"),
+        std::fs::read_to_string(d.join("part.bt")).expect("part.bt")
+    );
+    assert_eq!(search(&d.join("whole.json")), search(&d.join("part.json")));
+    let raw: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("part.json")).expect("log"))
+            .expect("json");
+    assert!(
+        raw["simulations_replayed"].as_u64().expect("replayed") > 0,
+        "the resumed run simulated everything again"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn irace_resume_after_kill_equals_uninterrupted() {
+    resume_after_hook(IRACE, "irace-resume", "1");
+}
+
+#[test]
+fn ge_resume_after_kill_equals_uninterrupted() {
+    resume_after_hook(GE, "ge-resume", "1");
+}
+
+#[test]
+fn sigkill_at_any_moment_then_resume_gives_the_same_tree() {
+    let d = temp_dir("sigkill");
+    let method: &[&str] = &[
+        "--method",
+        "irace",
+        "--budget",
+        "1500",
+        "--iterations",
+        "3",
+        "--seed",
+        "11",
+    ];
+    let whole = design(&d, method, "whole", &[]);
+    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole));
+    let want = std::fs::read_to_string(d.join("whole.bt")).expect("whole.bt");
+    for (i, delay_ms) in [30u64, 150, 400].into_iter().enumerate() {
+        let tag = format!("k{i}");
+        let (out, log) = (format!("{tag}.bt"), format!("{tag}.json"));
+        let mut args = vec!["design"];
+        args.extend_from_slice(method);
+        args.extend_from_slice(TINY);
+        args.extend_from_slice(&["--out", &out, "--log", &log]);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+            .current_dir(&d)
+            .args(&args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL on Unix
+        let _ = child.wait();
+        // Resume; if the kill came before the checkpoint existed, start afresh.
+        let mut resume = args.clone();
+        if d.join(format!("{log}.ckpt")).join("log.json").exists() {
+            resume.push("--resume");
+        }
+        let r = btc(&d, &resume, &[]);
+        assert_eq!(r.status.code(), Some(0), "delay {delay_ms}: {}", text(&r));
+        assert_eq!(
+            std::fs::read_to_string(d.join(&out)).expect("out"),
+            want,
+            "delay {delay_ms} ms"
+        );
+        assert_eq!(search(&d.join(&log)), search(&d.join("whole.json")));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn resume_with_other_settings_is_refused() {
+    let d = temp_dir("mismatch");
+    let first = design(&d, IRACE, "x", &[("BTC_DESIGN_KILL_AFTER_ITERATIONS", "1")]);
+    assert_eq!(first.status.code(), Some(137), "{}", text(&first));
+    let mut other: Vec<&str> = IRACE.to_vec();
+    let last = other.len() - 1;
+    other[last] = "4"; // another seed
+    other.push("--resume");
+    let r = design(&d, &other, "x", &[]);
+    assert_eq!(r.status.code(), Some(2), "{}", text(&r));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("another run"),
+        "{}",
+        text(&r)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn emitted_parameter_file_parses_and_its_assignments_decode() {
+    let d = temp_dir("emit");
+    let o = btc(
+        &d,
+        &[
+            "design",
+            "--method",
+            "irace",
+            "--emit-parameters",
+            "--out",
+            "p.txt",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let file = std::fs::read_to_string(d.join("p.txt")).expect("p.txt");
+    let space = irace::ParameterSpace::parse(&file).expect("btc's irace reads it");
+    assert_eq!(space.len(), bt_eval::cedrata::space().params.len());
+    // The emitted text is what the library builds.
+    assert_eq!(file, bt_eval::cedrata::space().to_irace_file());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn decode_parameters_prints_the_tree() {
+    let d = temp_dir("decode");
+    let args = "--nroot 3 --nchildroot 2 --n0 0 --nchild0 2 --n00 6 --c00 1 --p00 1 \
+                --n01 5 --a01 11 --sig01 1 --n1 0 --nchild1 2 --n10 6 --c10 9 --sig10 1 \
+                --n11 5 --a11 0 --rwm11 50 --p11 0";
+    let mut argv = vec!["design", "--decode-parameters"];
+    argv.extend(args.split_whitespace());
+    let o = btc(&d, &argv, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "sequence* {\n    selector {\n        grey_floor(beta = 1.0)\n        emit_signal(s = 1)\n    }\n    \
+         selector {\n        receiving_signal(s = 1)\n        exploration(tau = 50)\n    }\n}\n"
+    );
+    let bad = btc(
+        &d,
+        &[
+            "design",
+            "--decode-parameters",
+            "--nroot",
+            "9",
+            "--nchildroot",
+            "1",
+        ],
+        &[],
+    );
+    assert_eq!(bad.status.code(), Some(1), "{}", text(&bad));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("RootNode"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn usage_errors_exit_2_with_a_message() {
+    let d = temp_dir("usage");
+    for (args, needle) in [
+        (vec!["design", "--mission", "stop"], "--method"),
+        (
+            vec!["design", "--method", "irace", "--mission", "nowhere"],
+            "unknown mission",
+        ),
+        (
+            vec!["design", "--method", "gp", "--emit-parameters"],
+            "--method irace",
+        ),
+        (
+            vec![
+                "design",
+                "--method",
+                "ge",
+                "--mission",
+                "stop",
+                "--noise",
+                "loud",
+            ],
+            "unknown noise",
+        ),
+        (
+            vec![
+                "design",
+                "--method",
+                "ge",
+                "--mission",
+                "stop",
+                "--budget",
+                "0",
+            ],
+            "--budget",
+        ),
+    ] {
+        let o = btc(&d, &args, &[]);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{args:?}: {}",
+            text(&o)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn json_summary_is_one_line() {
+    let d = temp_dir("json");
+    let mut args = vec!["design"];
+    args.extend_from_slice(IRACE);
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(&["--json", "--no-checkpoint"]);
+    let o = btc(&d, &args, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.lines().count(), 1, "{out}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("JSON");
+    assert_eq!(v["method"], "irace");
+    assert!(v["simulations_run"].as_u64().expect("runs") <= 400);
+    assert!(v["best_tree"].as_str().expect("tree").contains('{'));
+    // No checkpoint directory was written.
+    assert_eq!(std::fs::read_dir(&d).expect("dir").count(), 0);
+    let _ = std::fs::remove_dir_all(&d);
+}
