@@ -1,0 +1,152 @@
+//! End-to-end: `btc export --to automode|btcpp` writes the reference command lines of
+//! `argos-scores/trees.md` exactly, and BehaviorTree.CPP XML that imports back; invalid
+//! trees are rejected with exit code 1.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn btc(args: &[&str], stdin: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn btc");
+    let _ = child.stdin.take().expect("stdin").write_all(stdin);
+    child.wait_with_output().expect("output")
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/interop")
+}
+
+fn read(name: &str) -> String {
+    std::fs::read_to_string(fixtures().join(name)).expect("fixture")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+const NAMES: [&str; 8] = [
+    "explore-t10",
+    "black-latch",
+    "grey-walk",
+    "group-nc",
+    "isolate-inc",
+    "meeting-marker",
+    "stop-forward",
+    "ack-halo",
+];
+
+#[test]
+fn reference_trees_export_to_the_reference_lines() {
+    for name in NAMES {
+        let f = fixtures().join(format!("{name}.bt"));
+        let out = btc(&["export", "--to", "automode", f.to_str().expect("p")], b"");
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        assert_eq!(stdout(&out), read(&format!("{name}.automode")), "{name}");
+    }
+}
+
+#[test]
+fn reads_stdin_and_writes_output_file() {
+    let d = std::env::temp_dir().join(format!("btc-export-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("dir");
+    let f = d.join("line.txt");
+    let out = btc(
+        &[
+            "export",
+            "--to",
+            "automode",
+            "-",
+            "-o",
+            f.to_str().expect("p"),
+        ],
+        read("black-latch.bt").as_bytes(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read_to_string(&f).expect("read"),
+        read("black-latch.automode")
+    );
+}
+
+/// The `<BehaviorTree>` element of an XML text.
+fn behavior_tree(xml: &str) -> &str {
+    let a = xml.find("  <BehaviorTree").expect("BehaviorTree");
+    let b = xml.find("</BehaviorTree>").expect("end") + "</BehaviorTree>".len();
+    &xml[a..b]
+}
+
+#[test]
+fn btcpp_export_matches_the_fixture_and_declares_every_module() {
+    let f = fixtures().join("meeting-marker.bt");
+    let out = btc(&["export", "--to", "btcpp", f.to_str().expect("p")], b"");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let xml = stdout(&out);
+    assert!(xml.contains("<root BTCPP_format=\"4\" main_tree_to_execute=\"MainTree\">"));
+    assert_eq!(
+        behavior_tree(&xml),
+        behavior_tree(&read("meeting-marker.xml"))
+    );
+    assert!(xml.contains("<TreeNodesModel>"));
+    for id in [
+        "Exploration",
+        "Stop",
+        "Grouping",
+        "Isolation",
+        "Meeting",
+        "Acknowledgement",
+        "EmitSignal",
+    ] {
+        assert!(xml.contains(&format!("<Action ID=\"{id}\"")), "{id}");
+    }
+    for id in [
+        "BlackFloor",
+        "GreyFloor",
+        "WhiteFloor",
+        "NeighborhoodCount",
+        "InvertedNeighborhoodCount",
+        "FixedProbability",
+        "ReceivingSignal",
+    ] {
+        assert!(xml.contains(&format!("<Condition ID=\"{id}\">")), "{id}");
+    }
+    let out = btc(
+        &[
+            "export",
+            "--to",
+            "btcpp",
+            "--tree-id",
+            "Marker",
+            f.to_str().expect("p"),
+        ],
+        b"",
+    );
+    assert!(stdout(&out).contains("<BehaviorTree ID=\"Marker\">"));
+}
+
+#[test]
+fn invalid_trees_are_rejected() {
+    let out = btc(
+        &["export", "--to", "automode", "--format", "json", "-"],
+        b"selector { exploration(tau = 0) }",
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value =
+        serde_json::from_str(stdout(&out).lines().next().expect("line")).expect("json");
+    assert_eq!(v["code"], "out-of-domain");
+    assert_eq!(v["column"], 30);
+    let out = btc(&["export", "--to", "btcpp", "-"], b"stop");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("leaf-at-root"), "{}", stderr(&out));
+    let out = btc(&["export", "--to", "automode", "/nonexistent.bt"], b"");
+    assert_eq!(out.status.code(), Some(2));
+}

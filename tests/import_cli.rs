@@ -1,0 +1,251 @@
+//! End-to-end: `btc import --from automode|btcpp` turns the reference command lines and
+//! XML into canonical `.bt`, reads `@FILE` and stdin, writes `-o FILE`, and rejects
+//! malformed lines with a located diagnostic and exit code 1.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn btc(args: &[&str], stdin: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn btc");
+    let _ = child.stdin.take().expect("stdin").write_all(stdin);
+    child.wait_with_output().expect("output")
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/interop")
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("btc-import-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+const NAMES: [&str; 8] = [
+    "explore-t10",
+    "black-latch",
+    "grey-walk",
+    "group-nc",
+    "isolate-inc",
+    "meeting-marker",
+    "stop-forward",
+    "ack-halo",
+];
+
+fn read(name: &str) -> String {
+    std::fs::read_to_string(fixtures().join(name)).expect("fixture")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn reference_lines_import_to_the_reference_trees() {
+    for name in NAMES {
+        let line = read(&format!("{name}.automode"));
+        let out = btc(&["import", "--from", "automode", line.trim()], b"");
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        assert_eq!(stdout(&out), read(&format!("{name}.bt")), "{name}");
+        assert!(out.stderr.is_empty(), "{name}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn at_file_stdin_and_unquoted_tokens() {
+    let f = fixtures().join("group-nc.automode");
+    let want = read("group-nc.bt");
+    let at = format!("@{}", f.display());
+    let out = btc(&["import", "--from", "automode", &at], b"");
+    assert_eq!((out.status.code(), stdout(&out)), (Some(0), want.clone()));
+    let line = read("group-nc.automode");
+    let out = btc(&["import", "--from", "automode", "-"], line.as_bytes());
+    assert_eq!((out.status.code(), stdout(&out)), (Some(0), want.clone()));
+    let mut args = vec!["import", "--from", "automode"];
+    args.extend(line.split_whitespace());
+    let out = btc(&args, b"");
+    assert_eq!((out.status.code(), stdout(&out)), (Some(0), want));
+}
+
+#[test]
+fn maple_example_and_output_file() {
+    let d = temp_dir("maple");
+    let f = d.join("maple.bt");
+    let line = "--nroot 3 --nchildroot 1 --n0 0 --nchild0 2 --n00 6 --c00 5 --p00 0.26 --n01 5 --a01 1 --p01 0";
+    let out = btc(
+        &[
+            "import",
+            "--from",
+            "automode",
+            line,
+            "-o",
+            f.to_str().expect("p"),
+        ],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    assert_eq!(
+        std::fs::read_to_string(&f).expect("read"),
+        "sequence* {\n    selector {\n        fixed_probability(beta = 0.26)\n        stop\n    }\n}\n"
+    );
+    // The output checks.
+    let out = btc(&["check", f.to_str().expect("p")], b"");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
+#[test]
+fn whole_automode_main_bt_call_can_be_pasted() {
+    let out = btc(
+        &[
+            "import",
+            "--from",
+            "automode",
+            "automode_main_bt -c m.argos --seed 7 --bt-config --nroot 0 --nchildroot 1 --n0 5 --a0 0 --rwm0 10 --p0 0",
+        ],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(stdout(&out), read("explore-t10.bt"));
+}
+
+/// One JSON diagnostic: (code, line, column, start, end).
+fn json_error(line: &str) -> (String, u64, u64, u64, u64) {
+    let out = btc(
+        &["import", "--from", "automode", "--format", "json", line],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(1), "{line}: {}", stderr(&out));
+    let text = stdout(&out);
+    let first = text.lines().next().expect("a diagnostic");
+    let v: serde_json::Value = serde_json::from_str(first).expect("json");
+    assert_eq!(v["severity"], "error");
+    assert_eq!(v["file"], "<command line>");
+    let n = |k: &str| v[k].as_u64().expect(k);
+    (
+        v["code"].as_str().expect("code").to_string(),
+        n("line"),
+        n("column"),
+        n("start"),
+        n("end"),
+    )
+}
+
+#[test]
+fn malformed_lines_are_located_and_rejected() {
+    // Missing `--nchildroot`: points at the token found in its place.
+    assert_eq!(
+        json_error("--nroot 0 --n0 5 --a0 1 --p0 0"),
+        ("missing-nchildroot".to_string(), 1, 11, 10, 14)
+    );
+    // Child 1 before child 0.
+    assert_eq!(
+        json_error("--nroot 0 --nchildroot 2 --n1 5 --a1 1 --p1 0 --n0 5 --a0 1 --p0 0"),
+        ("child-out-of-order".to_string(), 1, 26, 25, 29)
+    );
+    // Unknown behaviour id 42: points at the id.
+    assert_eq!(
+        json_error("--nroot 0 --nchildroot 1 --n0 5 --a0 42 --p0 0"),
+        ("unknown-module-id".to_string(), 1, 38, 37, 39)
+    );
+    // Exploration without `--rwm0`: points at `--a0 0`.
+    assert_eq!(
+        json_error("--nroot 0 --nchildroot 1 --n0 5 --a0 0 --p0 0"),
+        ("missing-parameter".to_string(), 1, 33, 32, 38)
+    );
+    // Negation and Maple modules are reported, not dropped.
+    assert_eq!(
+        json_error("--nroot 0 --nchildroot 1 --n0 4 --nchild0 1 --n00 6 --c00 5 --p00 0.5").0,
+        "negation-not-supported"
+    );
+    assert_eq!(
+        json_error("--nroot 0 --nchildroot 1 --n0 5 --a0 2 --p0 0").0,
+        "maple-module"
+    );
+}
+
+#[test]
+fn human_diagnostics_show_the_token() {
+    let out = btc(
+        &[
+            "import",
+            "--from",
+            "automode",
+            "--nroot 0 --nchildroot 1 --n0 5 --a0 0 --rwm0 abc --p0 0",
+        ],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("error[expected-number]"), "{err}");
+    assert!(err.contains("<command line>:1:47"), "{err}");
+    assert!(err.contains("^^^"), "{err}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn warnings_keep_stdout_clean() {
+    let out = btc(
+        &[
+            "import",
+            "--from",
+            "automode",
+            "--nroot 0 --nchildroot 1 --n0 5 --a0 1 --p0 0 --rwm0 4",
+        ],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(stdout(&out), "selector {\n    stop\n}\n");
+    assert!(
+        stderr(&out).contains("warning[unused-parameter]"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn btcpp_fixture_imports() {
+    let f = fixtures().join("meeting-marker.xml");
+    let out = btc(&["import", "--from", "btcpp", f.to_str().expect("p")], b"");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(stdout(&out), read("meeting-marker.bt"));
+}
+
+#[test]
+fn btcpp_errors_are_located() {
+    let xml = "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"T\">\n    <Sequence>\n      <Inverter><Stop/></Inverter>\n    </Sequence>\n  </BehaviorTree>\n</root>\n";
+    let out = btc(
+        &["import", "--from", "btcpp", "--format", "json", "-"],
+        xml.as_bytes(),
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(stdout(&out).lines().next().expect("line")).expect("json");
+    assert_eq!(v["code"], "not-expressible");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(4), Some(8))
+    );
+}
+
+#[test]
+fn unreadable_input_is_a_usage_error() {
+    let out = btc(&["import", "--from", "btcpp", "/nonexistent/x.xml"], b"");
+    assert_eq!(out.status.code(), Some(2));
+    let out = btc(&["import", "--from", "automode", "@/nonexistent/x"], b"");
+    assert_eq!(out.status.code(), Some(2));
+    let out = btc(&["import", "--from", "yaml", "x"], b"");
+    assert_eq!(out.status.code(), Some(2));
+}
