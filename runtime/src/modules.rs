@@ -435,6 +435,28 @@ mod tests {
     }
 
     #[test]
+    fn exploration_draws_once_per_turn_decision() {
+        // Obstacle every tick: each WALK tick that sees it draws once; TURN ticks draw
+        // nothing. Replaying the stream predicts the wheels exactly.
+        let mut rig = Rig::new("exploration(tau = 4)", Profile::paper());
+        let mut model = ChaCha8Rng::seed_from_u64(42);
+        let (mut turning, mut steps) = (false, 0i64);
+        for t in 0..200 {
+            let (_, a) = rig.step(&obstacle(0));
+            if turning {
+                assert_eq!(a, act(16.0, -16.0, 0), "tick {t}: turning right");
+                steps -= 1;
+                turning = steps > 0;
+            } else {
+                assert_eq!(a, act(16.0, 16.0, 0), "tick {t}: walking");
+                steps = model.random_range(0..4u32) as i64;
+                turning = true;
+            }
+        }
+        assert_eq!(rig.draws(), model.get_word_pos());
+    }
+
+    #[test]
     fn exploration_ignores_obstacles_behind_and_weak_readings() {
         let mut rig = Rig::new("exploration(tau = 10)", Profile::paper());
         let before = rig.draws();

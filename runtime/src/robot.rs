@@ -288,6 +288,15 @@ mod tests {
     }
 
     #[test]
+    fn programs_are_shared_and_robots_move_between_threads() {
+        fn shared<T: Send + Sync>() {}
+        fn sendable<T: Send>() {}
+        shared::<Program>();
+        shared::<Interpreter>();
+        sendable::<Robot>();
+    }
+
+    #[test]
     fn status_discriminants_are_the_abi_bytes() {
         assert_eq!(Status::Success as u8, 0);
         assert_eq!(Status::Failure as u8, 1);

@@ -7,6 +7,10 @@
 //! the emitters are derived. Nothing here knows a position or a heading: the runtime only
 //! sees what the sensors report.
 //!
+//! The ground filter keeps, for each of the last 5 raw triples, how many of its values are
+//! black and white: that is all the majority test reads, so it is the 5-triple window
+//! without the floats.
+//!
 //! Choices where the original code leaves room:
 //! - Ground filter before 5 ticks are in: the counts run over the triples received so far
 //!   with the same fixed majority (> 10 of the values), as the original 5-deep deque does.
