@@ -601,6 +601,23 @@ mod tests {
     }
 
     #[test]
+    fn meeting_dmin_is_truncated_in_automode() {
+        // One emitter at 10.5 cm: within dmin = 10.9 (paper), not within 10 (automode).
+        for (profile, want) in [
+            (Profile::paper(), Status::Success),
+            (Profile::automode(), Status::Running),
+        ] {
+            let mut rig = Rig::new("meeting(s = 1, dmin = 10.9, alpha = 5.0)", profile);
+            assert_eq!(
+                rig.step(&heard(1, 10.5, 0.0, 1)).0,
+                want,
+                "{}",
+                profile.name
+            );
+        }
+    }
+
+    #[test]
     fn acknowledgement_emits_stands_and_fails_after_tmax() {
         let mut rig = Rig::new("acknowledgement(s = 4, tmax = 3)", Profile::paper());
         for t in 1..=4 {
