@@ -297,6 +297,66 @@ mod tests {
     }
 
     #[test]
+    fn garbage_readings_never_panic_and_finite_readings_give_finite_wheels() {
+        use crate::testing::random_tree;
+        use crate::RabPacket;
+        use rand::{Rng, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let weird = [
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            -1.0,
+            2.0,
+            0.0,
+            1e300,
+        ];
+        for t in 0..300 {
+            let tree = random_tree(&mut rng);
+            let profile = if t % 2 == 0 {
+                Profile::paper()
+            } else {
+                Profile::automode()
+            };
+            let p = Program::new(&tree, profile);
+            let mut r = Robot::new(&p, 3, t);
+            for _ in 0..50 {
+                let garbage = rng.random_bool(0.5);
+                let value = |rng: &mut ChaCha8Rng| {
+                    if garbage && rng.random_bool(0.3) {
+                        weird[rng.random_range(0..weird.len())]
+                    } else {
+                        rng.random::<f64>()
+                    }
+                };
+                let mut s = RawSensors::default();
+                for v in s.proximity.iter_mut() {
+                    *v = value(&mut rng);
+                }
+                for v in s.ground.iter_mut() {
+                    *v = value(&mut rng);
+                }
+                for _ in 0..rng.random_range(0..40) {
+                    s.packets.push(RabPacket {
+                        sender: rng.random_range(0..6),
+                        range_cm: value(&mut rng) * 80.0,
+                        bearing: value(&mut rng) * 7.0 - 3.5,
+                        signal: rng.random_range(0..=255),
+                    });
+                }
+                let a = r.control_step(&p, &Interpreter, &s);
+                if !garbage {
+                    assert!(a.left_cm_s.is_finite() && a.right_cm_s.is_finite());
+                    let v = profile.max_wheel_speed_cm_s;
+                    assert!(a.left_cm_s.abs() <= v && a.right_cm_s.abs() <= v);
+                    assert!(a.signal <= 6);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn status_discriminants_are_the_abi_bytes() {
         assert_eq!(Status::Success as u8, 0);
         assert_eq!(Status::Failure as u8, 1);
