@@ -4,7 +4,21 @@
 //!
 //! A [`Program`] is a checked tree flattened once and shared by the whole swarm; a
 //! [`Robot`] holds everything that changes (view, module state, memory slots, RNG);
-//! [`Robot::control_step`] runs one 100 ms control step through a [`TickEngine`].
+//! [`Robot::control_step`] runs one 100 ms control step through a [`TickEngine`]:
+//! update the view from the raw readings, zero wheels and signal, tick the root once, zero
+//! the wheels if the root returned success or failure, return the actuators.
+//!
+//! Code map:
+//! - [`io`]: the contract with the simulator ([`RawSensors`] in, [`Actuators`] out).
+//! - [`view`]: the DAO — aggregated proximity, 5-tick ground filter, single-tick neighbour
+//!   count, 11-tick message buffer and the vectors derived from it.
+//! - [`program`]: the flattened tree with typed, profile-truncated module parameters.
+//! - [`modules`]: the 14 modules and the random-draw rule.
+//! - [`robot`]: per-robot state, [`Status`], [`TickEngine`].
+//! - [`interpreter`]: the reference engine.
+//! - [`abi`]: the `extern "C"` table compiled trees call.
+//! - [`profile`]: `paper` / `automode` as named quirk switches.
+//! - [`testing`]: random trees and readings for differential tests of engines.
 //!
 //! Architecture invariants:
 //! - The runtime is the robot's view: it never sees the truth. It reads only

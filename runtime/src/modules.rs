@@ -2,7 +2,7 @@
 //! leaf's own state and the robot's RNG.
 //!
 //! An action leaf runs, in this fixed order, `Failed()` → FAILURE, else `Succeeded()` →
-//! SUCCESS, else `ControlStep()` → RUNNING ([`action_tick`]); some `Failed`/`Succeeded`
+//! SUCCESS, else `ControlStep()` → RUNNING ([`action`]); some `Failed`/`Succeeded`
 //! have side effects (emit_signal, acknowledgement), reproduced here. Module state is never
 //! reset by the tree: it persists across ticks, also while the leaf is not ticked.
 //!
