@@ -150,3 +150,25 @@ fn invalid_trees_are_rejected() {
     let out = btc(&["export", "--to", "automode", "/nonexistent.bt"], b"");
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn warns_when_automode_would_truncate() {
+    let out = btc(
+        &["export", "--to", "automode", "-"],
+        b"selector { grouping(nmin = 0, nmax = 3, alpha = 2.5) }",
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(
+        stdout(&out),
+        "--nroot 0 --nchildroot 1 --n0 5 --a0 9 --min0 0 --max0 3 --att0 2.5 --p0 0\n"
+    );
+    let err = stderr(&out);
+    assert!(err.contains("warning[truncated-by-automode]"), "{err}");
+    assert!(err.contains("<stdin>:1:49"), "{err}");
+    // Not for btcpp, which runs the real value.
+    let out = btc(
+        &["export", "--to", "btcpp", "-"],
+        b"selector { grouping(nmin = 0, nmax = 3, alpha = 2.5) }",
+    );
+    assert!(out.stderr.is_empty(), "{}", stderr(&out));
+}

@@ -249,6 +249,58 @@ fn export_node(out: &mut String, id: &str, node: &Node) -> Result<(), Box<Proble
     Ok(())
 }
 
+/// The AutoMoDe keys that its modules store as integers although btc's parameter is real
+/// (automode-code-spec §4): `att`, `rep` (alpha) and `dmin`.
+pub fn truncated_by_automode(module: ModuleId, param: &str) -> bool {
+    matches!(
+        (module, param),
+        (
+            ModuleId::Grouping | ModuleId::Isolation | ModuleId::Meeting,
+            "alpha"
+        ) | (ModuleId::Meeting, "dmin")
+    )
+}
+
+/// Warnings for the reals of a tree that AutoMoDe will truncate toward zero when it runs
+/// the exported line (`alpha = 3.5` runs as 3), located at the values' spans. The line
+/// itself keeps the real value, so the round trip is exact; this only says that the
+/// original toolchain will not run the same parameters.
+pub fn truncation_warnings(tree: &Tree) -> Vec<Problem> {
+    let mut out = Vec::new();
+    tree.root.walk(&mut |n| {
+        let Some(leaf) = n.as_leaf() else { return };
+        let spec = leaf.module.spec();
+        for (i, p) in spec.params.iter().enumerate() {
+            let Some(Value::Real(v)) = leaf.args.get(i).copied() else {
+                continue;
+            };
+            if truncated_by_automode(leaf.module, p.name) && v.fract() != 0.0 {
+                let key = keys(leaf.module)
+                    .iter()
+                    .find(|(param, _)| *param == p.name)
+                    .map(|(_, k)| *k)
+                    .unwrap_or(p.name);
+                let span = leaf.arg_spans.get(i).copied().unwrap_or(n.span);
+                out.push(
+                    Problem::warning(
+                        "truncated-by-automode",
+                        if span == Span::NONE { n.span } else { span },
+                        format!(
+                            "AutoMoDe stores `--{key}` of {} as an integer: `{} = {v:?}` runs as {}",
+                            spec.name,
+                            p.name,
+                            v.trunc()
+                        ),
+                    )
+                    .with_label(format!("runs as {}", v.trunc()))
+                    .with_note("the exported line keeps the exact value; use a whole number to run the same tree in both toolchains"),
+                );
+            }
+        }
+    });
+    out
+}
+
 /// A value as AutoMoDe reads it: integers plainly, reals in shortest round-trip form
 /// without exponent or trailing `.0` (`1`, `0.8`), `any` as 7.
 pub fn automode_value(v: Value) -> String {
@@ -325,6 +377,11 @@ fn join(a: Span, b: Span) -> Span {
 /// Whether `id` names a child of node `parent` (one more digit).
 fn is_child_id(id: &str, parent: &str) -> bool {
     id.len() == parent.len() + 1 && id.starts_with(parent)
+}
+
+/// The child index of a child id of `parent` (its last digit).
+fn out_index(id: &str, parent: &str) -> i64 {
+    id[parent.len()..].parse().unwrap_or(i64::MAX)
 }
 
 /// How the count of node `parent`'s children is written, for messages.
@@ -577,6 +634,15 @@ impl<'s> Parser<'s> {
         if cur < hi {
             let t = self.toks[cur];
             let p = match t.id() {
+                Some(id)
+                    if t.kind == TokenKind::Node
+                        && is_child_id(id, parent)
+                        && out_index(id, parent) < count =>
+                {
+                    Problem::error("duplicate-node", t.span, format!("`--n{id}` appears twice"))
+                        .with_label("second start of this node")
+                        .with_note("each node id starts exactly one slice")
+                }
                 Some(id) if t.kind == TokenKind::Node && is_child_id(id, parent) => Problem::error(
                     "extra-child",
                     t.span,

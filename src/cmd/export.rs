@@ -6,6 +6,10 @@
 //! - `--to btcpp`: BehaviorTree.CPP v4 XML with the node models of every module, so the
 //!   tree opens in Groot2 (`--tree-id` names the `<BehaviorTree>`).
 //!
+//! Reals that AutoMoDe stores as integers (`alpha` of grouping, isolation and meeting, and
+//! meeting's `dmin`) are written exactly, with a `truncated-by-automode` warning when they
+//! are not whole, since the original toolchain will run them truncated.
+//!
 //! FILE must pass `btc check` (exit 1 with its diagnostics otherwise); `-` reads stdin.
 //! A file that cannot be read or written is a usage error (exit 2).
 
@@ -59,10 +63,13 @@ pub fn run(args: Args) -> u8 {
         diagnostics::emit(input.source(), &problems, format);
         return super::REJECTED;
     };
-    let warnings: Vec<_> = problems
+    let mut warnings: Vec<_> = problems
         .into_iter()
         .filter(|p| p.severity == Severity::Warning)
         .collect();
+    if args.to == To::Automode {
+        warnings.extend(automode::truncation_warnings(&tree));
+    }
     warn(input.source(), &warnings, format);
     let text = match args.to {
         To::Automode => match automode::export(&tree) {

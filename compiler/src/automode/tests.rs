@@ -435,3 +435,28 @@ fn no_input_panics() {
         }
     }
 }
+
+#[test]
+fn duplicate_node_is_reported() {
+    let (codes, at) = errors("--nroot 0 --nchildroot 2 --n0 5 --a0 1 --p0 0 --n0 5 --a0 1 --p0 0");
+    assert_eq!(codes[0], "child-out-of-order");
+    assert_eq!(at, "--n0");
+    let (codes, at) = errors("--nroot 0 --nchildroot 1 --n0 5 --a0 1 --p0 0 --n0 5 --a0 1 --p0 0");
+    assert_eq!((codes, at.as_str()), (vec!["duplicate-node"], "--n0"));
+}
+
+#[test]
+fn truncation_warnings_point_at_the_values() {
+    let src = "selector { meeting(s = 1, dmin = 10.5, alpha = 3.0) grouping(nmin = 0, nmax = 3, alpha = 2.5) exploration(tau = 5) }";
+    let t = tree(src);
+    let w = truncation_warnings(&t);
+    let at: Vec<&str> = w.iter().map(|p| &src[p.span.range()]).collect();
+    assert_eq!(at, vec!["10.5", "2.5"]);
+    assert!(w
+        .iter()
+        .all(|p| p.code == "truncated-by-automode" && p.severity == Severity::Warning));
+    assert!(w[1].message.contains("runs as 2"), "{}", w[1].message);
+    for (_, bt, _) in REFERENCE {
+        assert!(truncation_warnings(&tree(bt)).is_empty());
+    }
+}
