@@ -1,1 +1,794 @@
-//! (to be written)
+//! The JIT: a checked tree, flattened by the runtime into a [`Program`], compiled with
+//! cranelift into one native tick function.
+//!
+//! Architecture invariant: **the interpreter is the reference; the JIT must agree with it**
+//! — same statuses, same wheels and signals, same memory slots and the same random draws
+//! in the same order, for every tree, sensor stream and profile. The compiled code is the
+//! interpreter's loop unrolled over one known tree: it ticks the same leaves in the same
+//! order through the runtime's `extern "C"` ABI ([`bt_runtime::abi`]), so module state and
+//! the RNG are only ever touched by the runtime's own functions.
+//!
+//! What is compiled (one [`FunctionTranslator`] with one `translate_node` match over the
+//! node kinds, as in cranelift-jit-demo):
+//! - control flow: each control node is a chain of blocks, one per child, with the
+//!   early exits of `sequence`/`selector`;
+//! - memory nodes: `sequence*`/`selector*` load their slot from the memory pointer, enter
+//!   their body through a jump table at the remembered child, and store the index of a
+//!   running child or 0 exactly where the interpreter does;
+//! - return values: statuses are `i8` values (0 success, 1 failure, 2 running); a status
+//!   known at compile time (a constant condition, `exploration` always running) is a
+//!   constant, and the branches on it are decided while compiling, so code behind it is
+//!   never emitted;
+//! - cheap leaves are inlined: floor conditions read the filtered ground reading and compare
+//!   it in IR, calling the RNG helper only when the floor matches (as the interpreter draws
+//!   only then); `fixed_probability` calls only the RNG helper (or nothing, for `beta` 0 or
+//!   1, which draw nothing); `receiving_signal` calls only the buffer test. Actions and the
+//!   neighbour-count conditions call the runtime's leaf functions.
+//!
+//! A [`JitEngine`] owns its compiled code and a copy of the [`Program`] it was compiled
+//! from; pass [`JitEngine::program`] to the simulator. Given any other program it checks
+//! that the program is the same (and otherwise falls back to the interpreter), so it can
+//! never run code compiled for a different tree. [`JitCache`] compiles each canonical tree
+//! once per profile for batch evaluation.
+
+use crate::analysis::module_returns;
+use bt_grammar::catalogue::ReturnSet;
+use bt_grammar::tree::{ControlKind, Tree};
+use bt_runtime::abi::{self, CompiledTick, STATUS_FAILURE, STATUS_RUNNING, STATUS_SUCCESS};
+use bt_runtime::modules::{BLACK_FLOOR_MAX, GREY_FLOOR_ABOVE, GREY_FLOOR_BELOW, WHITE_FLOOR_MIN};
+use bt_runtime::{Interpreter, Module, Op, Profile, Program, Robot, Status, TickEngine};
+use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
+use cranelift_codegen::ir::{
+    types, AbiParam, BlockArg, FuncRef, InstBuilder, JumpTableData, MemFlagsData, Signature,
+    UserFuncName, Value,
+};
+use cranelift_codegen::isa::OwnedTargetIsa;
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_codegen::{ir, Context};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{default_libcall_names, Linkage, Module as _};
+use std::collections::HashMap;
+use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+/// Why a tree could not be compiled (never expected for checked trees on x86-64 or
+/// aarch64; reported, not unwrapped).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum JitError {
+    /// The host is not supported by cranelift, or the ISA flags were refused.
+    Host(String),
+    /// Cranelift refused the function (a verifier or codegen error).
+    Codegen(String),
+}
+
+impl fmt::Display for JitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            JitError::Host(m) => write!(f, "cannot JIT-compile on this host: {m}"),
+            JitError::Codegen(m) => write!(f, "cranelift rejected the compiled tree: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for JitError {}
+
+/// A tree compiled to native code: a [`TickEngine`] named `jit`.
+pub struct JitEngine {
+    /// Owns the executable memory of `tick`; freed on drop.
+    module: Option<JITModule>,
+    tick: CompiledTick,
+    program: Program,
+    clif: String,
+    code_size: usize,
+    compile_time: Duration,
+}
+
+// SAFETY: after `finalize_definitions` the module is never used again except to free its
+// memory in `drop`, which takes `&mut self` (no tick can be running). The compiled code
+// only reads `program` (immutable) and touches the robot passed to each call, so calling
+// `tick` from several threads at once, each with its own robot, is as safe as running the
+// interpreter so.
+unsafe impl Send for JitEngine {}
+unsafe impl Sync for JitEngine {}
+
+impl Drop for JitEngine {
+    fn drop(&mut self) {
+        if let Some(m) = self.module.take() {
+            // SAFETY: `tick` is private and no call can outlive `&self`.
+            unsafe { m.free_memory() };
+        }
+    }
+}
+
+impl fmt::Debug for JitEngine {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("JitEngine")
+            .field("code_size", &self.code_size)
+            .field("compile_time", &self.compile_time)
+            .finish_non_exhaustive()
+    }
+}
+
+impl JitEngine {
+    /// The program this code was compiled from: pass it to the simulator (the engine
+    /// recognises it by address, with no per-tick cost).
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+    /// The Cranelift IR of the tick function, as compiled (before optimisation).
+    pub fn clif(&self) -> &str {
+        &self.clif
+    }
+    /// Bytes of machine code.
+    pub fn code_size(&self) -> usize {
+        self.code_size
+    }
+    /// Wall time of translation, code generation and linking.
+    pub fn compile_time(&self) -> Duration {
+        self.compile_time
+    }
+    /// Whether `program` is the one compiled (same nodes, leaves, parameters, profile).
+    pub fn compiled_for(&self, program: &Program) -> bool {
+        std::ptr::eq(program, &self.program) || same_program(program, &self.program)
+    }
+}
+
+impl TickEngine for JitEngine {
+    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+        if self.compiled_for(program) {
+            // SAFETY: `tick` was compiled from a program equal to `program`, and honours
+            // the ABI contract (memory slots within `program.memory_slots()`, leaf indices
+            // within `program.leaves()`); `run_compiled` sizes the robot to `program`.
+            unsafe { abi::run_compiled(self.tick, program, robot) }
+        } else {
+            Interpreter.tick_root(program, robot)
+        }
+    }
+    fn name(&self) -> &'static str {
+        "jit"
+    }
+}
+
+/// Whether two programs run identically (the same flattened tree under the same profile).
+fn same_program(a: &Program, b: &Program) -> bool {
+    a.ops() == b.ops()
+        && a.leaves() == b.leaves()
+        && a.memory_slots() == b.memory_slots()
+        && a.profile() == b.profile()
+        && (0..a.ops().len() as u32).all(|i| a.children(i) == b.children(i))
+}
+
+/// The host ISA, built once per process (it is immutable and shared by every compile).
+fn isa() -> Result<OwnedTargetIsa, JitError> {
+    static ISA: OnceLock<Result<OwnedTargetIsa, JitError>> = OnceLock::new();
+    ISA.get_or_init(|| {
+        let mut flags = settings::builder();
+        let set = |flags: &mut settings::Builder, k: &str, v: &str| {
+            flags
+                .set(k, v)
+                .map_err(|e| JitError::Host(format!("{k}={v}: {e}")))
+        };
+        set(&mut flags, "use_colocated_libcalls", "false")?;
+        set(&mut flags, "is_pic", "false")?;
+        set(&mut flags, "opt_level", "speed")?;
+        // The verifier checks our IR in debug builds (tests); release builds skip it.
+        set(
+            &mut flags,
+            "enable_verifier",
+            if cfg!(debug_assertions) {
+                "true"
+            } else {
+                "false"
+            },
+        )?;
+        let builder = cranelift_native::builder().map_err(|e| JitError::Host(e.to_string()))?;
+        builder
+            .finish(settings::Flags::new(flags))
+            .map_err(|e| JitError::Host(e.to_string()))
+    })
+    .clone()
+}
+
+/// Compiles a checked tree for a profile (see [`compile`]).
+pub fn compile_tree(tree: &Tree, profile: Profile) -> Result<JitEngine, JitError> {
+    compile(&Program::new(tree, profile))
+}
+
+/// Compiles a program into a native tick function.
+pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
+    let start = Instant::now();
+    let isa = isa()?;
+    let ptr = isa.pointer_type();
+    let mut jb = JITBuilder::with_isa(isa, default_libcall_names());
+    for (name, addr) in abi::symbols() {
+        jb.symbol(name, addr);
+    }
+    let mut module = JITModule::new(jb);
+
+    // The ABI table as cranelift signatures (bt_runtime::abi documents each function).
+    let sig = |params: &[AbiParam], ret: AbiParam| {
+        let mut s = module.make_signature();
+        s.params.extend_from_slice(params);
+        s.returns.push(ret);
+        s
+    };
+    let p = AbiParam::new(ptr);
+    let u8p = AbiParam::new(types::I8).uext();
+    let leaf_sig = sig(&[p, p, AbiParam::new(types::I32)], u8p);
+    let ground_sig = sig(&[p], AbiParam::new(types::F64));
+    let bernoulli_sig = sig(&[p, AbiParam::new(types::F64)], u8p);
+    let receiving_sig = sig(&[p, u8p], u8p);
+    let tick_sig: Signature = sig(&[p, p, p], u8p);
+
+    let declare = |module: &mut JITModule, name: &str, s: &Signature| {
+        module
+            .declare_function(name, Linkage::Import, s)
+            .map_err(|e| JitError::Codegen(e.to_string()))
+    };
+    let imports = [
+        declare(&mut module, "btc_action_tick", &leaf_sig)?,
+        declare(&mut module, "btc_condition_tick", &leaf_sig)?,
+        declare(&mut module, "btc_ground_reading", &ground_sig)?,
+        declare(&mut module, "btc_bernoulli", &bernoulli_sig)?,
+        declare(&mut module, "btc_receiving", &receiving_sig)?,
+    ];
+    let tick_id = module
+        .declare_function("btc_tick_root", Linkage::Local, &tick_sig)
+        .map_err(|e| JitError::Codegen(e.to_string()))?;
+
+    let mut ctx: Context = module.make_context();
+    ctx.func.signature = tick_sig;
+    ctx.func.name = UserFuncName::user(0, tick_id.as_u32());
+    let mut fctx = FunctionBuilderContext::new();
+    {
+        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        let entry = b.create_block();
+        b.append_block_params_for_function_params(entry);
+        b.switch_to_block(entry);
+        let params = b.block_params(entry).to_vec();
+        let refs = imports.map(|id| module.declare_func_in_func(id, b.func));
+        let mut t = FunctionTranslator {
+            b,
+            program,
+            robot: params[0],
+            program_ptr: params[1],
+            memory: params[2],
+            abi: Abi {
+                action_tick: refs[0],
+                condition_tick: refs[1],
+                ground_reading: refs[2],
+                bernoulli: refs[3],
+                receiving: refs[4],
+            },
+        };
+        let status = t.translate_node(Program::ROOT);
+        let v = t.value(status);
+        t.b.ins().return_(&[v]);
+        t.b.seal_all_blocks();
+        t.b.finalize(module.target_config());
+    }
+    let clif = ctx.func.display().to_string();
+    module
+        .define_function(tick_id, &mut ctx)
+        .map_err(|e| JitError::Codegen(format!("{e:?}")))?;
+    let code_size = ctx
+        .compiled_code()
+        .map_or(0, |c| c.code_info().total_size as usize);
+    module.clear_context(&mut ctx);
+    module
+        .finalize_definitions()
+        .map_err(|e| JitError::Codegen(e.to_string()))?;
+    let code = module.get_finalized_function(tick_id);
+    // SAFETY: `code` is the function just defined with signature `tick_sig`, which is
+    // `CompiledTick`'s C ABI: (pointer, pointer, pointer) -> u8.
+    let tick: CompiledTick = unsafe { std::mem::transmute::<*const u8, CompiledTick>(code) };
+    Ok(JitEngine {
+        module: Some(module),
+        tick,
+        program: program.clone(),
+        clif,
+        code_size,
+        compile_time: start.elapsed(),
+    })
+}
+
+/// The runtime functions the compiled code calls.
+struct Abi {
+    action_tick: FuncRef,
+    condition_tick: FuncRef,
+    ground_reading: FuncRef,
+    bernoulli: FuncRef,
+    receiving: FuncRef,
+}
+
+/// A node's status while compiling: a constant when it is known at compile time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum St {
+    Known(u8),
+    Dyn(Value),
+}
+
+/// Walks the program once and emits the tick function, one method per construct.
+struct FunctionTranslator<'a> {
+    b: FunctionBuilder<'a>,
+    program: &'a Program,
+    robot: Value,
+    program_ptr: Value,
+    memory: Value,
+    abi: Abi,
+}
+
+impl FunctionTranslator<'_> {
+    /// Emits node `index`; the builder ends in a block where its status is available.
+    fn translate_node(&mut self, index: u32) -> St {
+        match self.program.op(index).copied() {
+            Some(Op::Action { leaf }) => self.action(leaf),
+            Some(Op::Condition { leaf }) => self.condition(leaf),
+            Some(Op::Control {
+                kind,
+                memory_slot: None,
+                ..
+            }) => self.plain(kind, index),
+            Some(Op::Control {
+                kind,
+                memory_slot: Some(slot),
+                ..
+            }) => self.starred(kind, slot, index),
+            None => St::Known(STATUS_FAILURE),
+        }
+    }
+
+    /// The status as an `i8` value.
+    fn value(&mut self, s: St) -> Value {
+        match s {
+            St::Known(k) => self.b.ins().iconst(types::I8, k as i64),
+            St::Dyn(v) => v,
+        }
+    }
+
+    /// A block with one `i8` parameter, where the alternatives of a node meet.
+    fn join_block(&mut self) -> ir::Block {
+        let blk = self.b.create_block();
+        self.b.append_block_param(blk, types::I8);
+        blk
+    }
+
+    /// Jumps to a join block with a status, recording it.
+    fn jump_with(&mut self, join: ir::Block, s: St, incoming: &mut Vec<St>) {
+        let v = self.value(s);
+        self.b.ins().jump(join, &[BlockArg::Value(v)]);
+        incoming.push(s);
+    }
+
+    /// Switches to the join block: its status is a constant if every way in carries the
+    /// same constant.
+    fn enter_join(&mut self, join: ir::Block, incoming: &[St]) -> St {
+        self.b.switch_to_block(join);
+        let param = self.b.block_params(join)[0];
+        match incoming.first() {
+            Some(St::Known(k)) if incoming.iter().all(|s| *s == St::Known(*k)) => St::Known(*k),
+            _ => St::Dyn(param),
+        }
+    }
+
+    /// `sequence` / `selector`: tick children in order; the first that does not "go on"
+    /// (succeed in a sequence, fail in a selector) gives the node's status, else the last
+    /// child's status is the node's (all succeeded → success, all failed → failure).
+    fn plain(&mut self, kind: ControlKind, index: u32) -> St {
+        let children = self.program.children(index).to_vec();
+        let go_on = go_on(kind);
+        let Some((&last, init)) = children.split_last() else {
+            return St::Known(go_on);
+        };
+        let join = self.join_block();
+        let mut incoming = Vec::new();
+        let mut stopped = false;
+        for &c in init {
+            match self.translate_node(c) {
+                St::Known(k) if k == go_on => {}
+                St::Known(k) => {
+                    // Always stops here: the later children are never ticked.
+                    self.jump_with(join, St::Known(k), &mut incoming);
+                    stopped = true;
+                    break;
+                }
+                St::Dyn(v) => {
+                    let next = self.b.create_block();
+                    let goes_on = self.b.ins().icmp_imm_u(IntCC::Equal, v, go_on as i64);
+                    self.b
+                        .ins()
+                        .brif(goes_on, next, &[], join, &[BlockArg::Value(v)]);
+                    incoming.push(St::Dyn(v));
+                    self.b.switch_to_block(next);
+                }
+            }
+        }
+        if !stopped {
+            let s = self.translate_node(last);
+            self.jump_with(join, s, &mut incoming);
+        }
+        self.enter_join(join, &incoming)
+    }
+
+    /// `sequence*` / `selector*`: enter at the remembered child (an out-of-range index
+    /// runs no child, as the interpreter's `skip`), store the index of a running child, 0
+    /// when the node succeeds or fails. When every child from the entry on went on, the
+    /// node returns success for `sequence*`, failure for `selector*` — success under the
+    /// automode quirk.
+    fn starred(&mut self, kind: ControlKind, slot: u32, index: u32) -> St {
+        let children = self.program.children(index).to_vec();
+        let go_on = go_on(kind);
+        let all_done = if kind.is_sequence()
+            || (kind == ControlKind::SelectorStar
+                && self.program.profile().selector_star_all_fail_succeeds)
+        {
+            STATUS_SUCCESS
+        } else {
+            STATUS_FAILURE
+        };
+        let offset = (slot as i32).saturating_mul(4);
+        let flags = MemFlagsData::trusted();
+        let resume = self.b.ins().load(types::I32, flags, self.memory, offset);
+        let entries: Vec<ir::Block> = children.iter().map(|_| self.b.create_block()).collect();
+        let done = self.b.create_block();
+        let join = self.join_block();
+        let table: Vec<ir::BlockCall> = entries
+            .iter()
+            .map(|&e| self.b.func.dfg.block_call(e, &[]))
+            .collect();
+        let default = self.b.func.dfg.block_call(done, &[]);
+        let jt = self
+            .b
+            .create_jump_table(JumpTableData::new(default, &table));
+        self.b.ins().br_table(resume, jt);
+
+        let mut incoming = Vec::new();
+        for (i, &c) in children.iter().enumerate() {
+            self.b.switch_to_block(entries[i]);
+            let next = entries.get(i + 1).copied().unwrap_or(done);
+            match self.translate_node(c) {
+                St::Known(k) if k == STATUS_RUNNING => {
+                    self.store_memory(i as i64, offset);
+                    self.jump_with(join, St::Known(k), &mut incoming);
+                }
+                St::Known(k) if k == go_on => {
+                    self.b.ins().jump(next, &[]);
+                }
+                St::Known(k) => {
+                    self.store_memory(0, offset);
+                    self.jump_with(join, St::Known(k), &mut incoming);
+                }
+                St::Dyn(v) => {
+                    let running = self.b.create_block();
+                    let check = self.b.create_block();
+                    let stop = self.b.create_block();
+                    let is_running =
+                        self.b
+                            .ins()
+                            .icmp_imm_u(IntCC::Equal, v, STATUS_RUNNING as i64);
+                    self.b.ins().brif(is_running, running, &[], check, &[]);
+
+                    self.b.switch_to_block(running);
+                    self.store_memory(i as i64, offset);
+                    self.jump_with(join, St::Known(STATUS_RUNNING), &mut incoming);
+
+                    self.b.switch_to_block(check);
+                    let goes_on = self.b.ins().icmp_imm_u(IntCC::Equal, v, go_on as i64);
+                    self.b.ins().brif(goes_on, next, &[], stop, &[]);
+
+                    self.b.switch_to_block(stop);
+                    self.store_memory(0, offset);
+                    self.jump_with(join, St::Dyn(v), &mut incoming);
+                }
+            }
+        }
+        self.b.switch_to_block(done);
+        self.store_memory(0, offset);
+        self.jump_with(join, St::Known(all_done), &mut incoming);
+        self.enter_join(join, &incoming)
+    }
+
+    fn store_memory(&mut self, child: i64, offset: i32) {
+        let v = self.b.ins().iconst(types::I32, child);
+        self.b
+            .ins()
+            .store(MemFlagsData::trusted(), v, self.memory, offset);
+    }
+
+    /// An action: a call to the runtime's leaf tick. Its status is a constant when the
+    /// module can return one value only (exploration and stop run, emit_signal succeeds).
+    fn action(&mut self, leaf: u32) -> St {
+        let v = self.call_leaf(self.abi.action_tick, leaf);
+        match self.leaf_module(leaf) {
+            Some(m) => known(&m, self.program.profile()).map_or(St::Dyn(v), St::Known),
+            None => St::Dyn(v),
+        }
+    }
+
+    /// A condition: floor, fixed-probability and receiving-signal conditions inlined; the
+    /// neighbour counts call the runtime.
+    fn condition(&mut self, leaf: u32) -> St {
+        let Some(module) = self.leaf_module(leaf) else {
+            return St::Known(STATUS_FAILURE);
+        };
+        match module {
+            Module::BlackFloor { beta }
+            | Module::GreyFloor { beta }
+            | Module::WhiteFloor { beta } => self.floor(&module, beta),
+            Module::FixedProbability { beta } => self.bernoulli(beta),
+            Module::ReceivingSignal { signal } => {
+                let s = self.b.ins().iconst(types::I8, signal as i64);
+                let call = self.b.ins().call(self.abi.receiving, &[self.robot, s]);
+                let r = self.b.inst_results(call)[0];
+                St::Dyn(self.b.ins().icmp_imm_u(IntCC::Equal, r, 0))
+            }
+            _ => St::Dyn(self.call_leaf(self.abi.condition_tick, leaf)),
+        }
+    }
+
+    /// `bernoulli(p)` as a status: constant (and no call: no draw) when `p <= 0`, NaN or
+    /// `p >= 1`, as `bt_runtime::modules::bernoulli`.
+    fn bernoulli(&mut self, p: f64) -> St {
+        if p >= 1.0 {
+            return St::Known(STATUS_SUCCESS);
+        }
+        if p.is_nan() || p <= 0.0 {
+            return St::Known(STATUS_FAILURE);
+        }
+        let pv = self.b.ins().f64const(p);
+        let call = self.b.ins().call(self.abi.bernoulli, &[self.robot, pv]);
+        let r = self.b.inst_results(call)[0];
+        // 1 (true) → SUCCESS = 0, 0 (false) → FAILURE = 1.
+        St::Dyn(self.b.ins().icmp_imm_u(IntCC::Equal, r, 0))
+    }
+
+    /// A floor condition: compare the filtered ground reading in IR (the thresholds of
+    /// `bt_runtime::modules::floor_matches`), then draw only if the floor matches.
+    fn floor(&mut self, module: &Module, beta: f64) -> St {
+        if beta.is_nan() || beta <= 0.0 {
+            // Never succeeds, and neither reading the floor nor bernoulli(0) has an effect.
+            return St::Known(STATUS_FAILURE);
+        }
+        let call = self.b.ins().call(self.abi.ground_reading, &[self.robot]);
+        let g = self.b.inst_results(call)[0];
+        let matches = match module {
+            Module::BlackFloor { .. } => self.fcmp(FloatCC::LessThanOrEqual, g, BLACK_FLOOR_MAX),
+            Module::GreyFloor { .. } => {
+                let above = self.fcmp(FloatCC::GreaterThan, g, GREY_FLOOR_ABOVE);
+                let below = self.fcmp(FloatCC::LessThan, g, GREY_FLOOR_BELOW);
+                self.b.ins().band(above, below)
+            }
+            _ => self.fcmp(FloatCC::GreaterThanOrEqual, g, WHITE_FLOOR_MIN),
+        };
+        if beta >= 1.0 {
+            // bernoulli(1) draws nothing: the status is "not matches".
+            return St::Dyn(self.b.ins().bxor_imm_u(matches, 1));
+        }
+        let draw = self.b.create_block();
+        let join = self.join_block();
+        let fail = self.b.ins().iconst(types::I8, STATUS_FAILURE as i64);
+        self.b
+            .ins()
+            .brif(matches, draw, &[], join, &[BlockArg::Value(fail)]);
+        self.b.switch_to_block(draw);
+        let s = self.bernoulli(beta);
+        let v = self.value(s);
+        self.b.ins().jump(join, &[BlockArg::Value(v)]);
+        self.b.switch_to_block(join);
+        St::Dyn(self.b.block_params(join)[0])
+    }
+
+    fn fcmp(&mut self, cc: FloatCC, x: Value, c: f64) -> Value {
+        let c = self.b.ins().f64const(c);
+        self.b.ins().fcmp(cc, x, c)
+    }
+
+    fn call_leaf(&mut self, f: FuncRef, leaf: u32) -> Value {
+        let l = self.b.ins().iconst(types::I32, leaf as i64);
+        let call = self.b.ins().call(f, &[self.robot, self.program_ptr, l]);
+        self.b.inst_results(call)[0]
+    }
+
+    fn leaf_module(&self, leaf: u32) -> Option<Module> {
+        self.program.leaf(leaf).map(|l| l.module)
+    }
+}
+
+/// The status that lets a control node go on to its next child.
+fn go_on(kind: ControlKind) -> u8 {
+    if kind.is_sequence() {
+        STATUS_SUCCESS
+    } else {
+        STATUS_FAILURE
+    }
+}
+
+/// The one status a module can return, if it can return one only.
+fn known(module: &Module, profile: &Profile) -> Option<u8> {
+    let (set, _) = module_returns(module, profile);
+    match set {
+        ReturnSet::S => Some(STATUS_SUCCESS),
+        ReturnSet::F => Some(STATUS_FAILURE),
+        ReturnSet::R => Some(STATUS_RUNNING),
+        _ => None,
+    }
+}
+
+/// Compiled code per canonical tree and profile, so that batch evaluation compiles each
+/// tree once. Thread-safe; two threads asking for the same new tree at once may both
+/// compile it (the code is the same), one result is kept.
+#[derive(Default)]
+pub struct JitCache {
+    entries: Mutex<HashMap<String, Arc<JitEngine>>>,
+    hits: AtomicU64,
+    compiles: AtomicU64,
+}
+
+impl JitCache {
+    pub fn new() -> JitCache {
+        JitCache::default()
+    }
+
+    /// The engine for `tree` under `profile`, compiled on first use. Run it with
+    /// [`JitEngine::program`].
+    pub fn get(&self, tree: &Tree, profile: Profile) -> Result<Arc<JitEngine>, JitError> {
+        let key = format!("{profile:?}\n{}", bt_grammar::print_one_line(tree));
+        if let Some(e) = self.lock().get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok(Arc::clone(e));
+        }
+        let engine = Arc::new(compile_tree(tree, profile)?);
+        self.compiles.fetch_add(1, Ordering::Relaxed);
+        Ok(Arc::clone(self.lock().entry(key).or_insert(engine)))
+    }
+
+    /// (lookups answered from the cache, compilations).
+    pub fn stats(&self) -> (u64, u64) {
+        (
+            self.hits.load(Ordering::Relaxed),
+            self.compiles.load(Ordering::Relaxed),
+        )
+    }
+
+    /// Number of trees held.
+    pub fn len(&self) -> usize {
+        self.lock().len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<String, Arc<JitEngine>>> {
+        // A panic while holding the lock cannot leave the map inconsistent (one insert).
+        self.entries.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bt_runtime::testing::{random_sensors, random_tree};
+    use bt_runtime::RawSensors;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn engine(src: &str, profile: Profile) -> JitEngine {
+        let tree = bt_grammar::parse_and_check(src).expect("valid test tree");
+        compile_tree(&tree, profile).expect("compiles")
+    }
+
+    /// Runs both engines side by side and compares everything observable.
+    fn agree(program: &Program, jit: &JitEngine, seed: u64, ticks: usize) {
+        let mut a = Robot::new(program, 1, seed);
+        let mut b = Robot::new(program, 1, seed);
+        let mut world = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+        for t in 0..ticks {
+            let s = random_sensors(&mut world, 1);
+            let oa = a.control_step(program, &Interpreter, &s);
+            let ob = b.control_step(jit.program(), jit, &s);
+            assert_eq!(
+                (oa.left_cm_s.to_bits(), oa.right_cm_s.to_bits(), oa.signal),
+                (ob.left_cm_s.to_bits(), ob.right_cm_s.to_bits(), ob.signal),
+                "tick {t}"
+            );
+            assert_eq!(a.last_status(), b.last_status(), "tick {t}");
+            assert_eq!(a.memory_slots(), b.memory_slots(), "tick {t}");
+        }
+        assert_eq!(a.rng_mut().get_word_pos(), b.rng_mut().get_word_pos());
+    }
+
+    #[test]
+    fn compiles_and_reports() {
+        let e = engine(
+            "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } exploration(tau = 5) }",
+            Profile::paper(),
+        );
+        assert!(e.code_size() > 0);
+        assert!(e.clif().contains("function"));
+        assert!(e.clif().contains("call"));
+        assert_eq!(e.name(), "jit");
+    }
+
+    #[test]
+    fn constant_leaves_fold_away() {
+        // fixed_probability(1.0) is success: the selector never reaches exploration, so no
+        // call to the action tick is emitted at all.
+        let e = engine(
+            "selector { fixed_probability(beta = 1.0) exploration(tau = 5) }",
+            Profile::paper(),
+        );
+        assert!(!e.clif().contains("call"), "{}", e.clif());
+        let p = e.program().clone();
+        let mut r = Robot::new(&p, 0, 1);
+        r.control_step(e.program(), &e, &RawSensors::default());
+        assert_eq!(r.last_status(), Status::Success);
+    }
+
+    #[test]
+    fn agrees_with_the_interpreter_on_hand_trees() {
+        let trees = [
+            "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }",
+            "sequence* { selector { grey_floor(beta = 0.7) stop } selector* { fixed_probability(beta = 0.3) grouping(nmin = 1, nmax = 3, alpha = 2.5) } acknowledgement(s = 2, tmax = 5) }",
+            "selector* { sequence* { neighborhood_count(eta = 2.0, xi = 2) isolation(nmin = 0, nmax = 4, alpha = 4.2) } sequence { inverted_neighborhood_count(eta = 1.0, xi = 1) white_floor(beta = 0.5) } exploration(tau = 3) }",
+            "selector* { black_floor(beta = 0.0) fixed_probability(beta = 0.0) }",
+            "sequence* { selector* { fixed_probability(beta = 0.0) stop } stop }",
+        ];
+        for profile in [Profile::paper(), Profile::automode()] {
+            for (i, src) in trees.iter().enumerate() {
+                let e = engine(src, profile);
+                let p = e.program().clone();
+                agree(&p, &e, i as u64, 2000);
+            }
+        }
+    }
+
+    #[test]
+    fn agrees_with_the_interpreter_on_random_trees() {
+        let mut gen = ChaCha8Rng::seed_from_u64(7);
+        for t in 0..200u64 {
+            let tree = random_tree(&mut gen);
+            for profile in [Profile::paper(), Profile::automode()] {
+                let program = Program::new(&tree, profile);
+                let e = compile(&program).expect("compiles");
+                agree(&program, &e, t, 300);
+            }
+        }
+    }
+
+    #[test]
+    fn another_program_falls_back_to_the_interpreter() {
+        let a = engine(
+            "sequence { fixed_probability(beta = 1.0) stop }",
+            Profile::paper(),
+        );
+        let other = Program::new(
+            &bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.0) stop }")
+                .expect("valid"),
+            Profile::paper(),
+        );
+        assert!(!a.compiled_for(&other));
+        let mut r = Robot::new(&other, 0, 1);
+        r.control_step(&other, &a, &RawSensors::default());
+        assert_eq!(r.last_status(), Status::Failure);
+        // An equal program (a clone) runs the compiled code.
+        assert!(a.compiled_for(&a.program().clone()));
+    }
+
+    #[test]
+    fn cache_compiles_each_tree_once() {
+        let cache = JitCache::new();
+        let t1 = bt_grammar::parse_and_check("sequence { stop }").expect("valid");
+        let t2 = bt_grammar::parse_and_check("sequence {\n  stop()\n}").expect("valid");
+        let a = cache.get(&t1, Profile::paper()).expect("compiles");
+        let b = cache.get(&t2, Profile::paper()).expect("compiles");
+        assert!(Arc::ptr_eq(&a, &b));
+        let c = cache.get(&t1, Profile::automode()).expect("compiles");
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(cache.stats(), (1, 2));
+        assert_eq!(cache.len(), 2);
+    }
+}
