@@ -1,1 +1,161 @@
-fn main() {}
+//! Cedrata-GE throughput, next to PonyGE2's figures on the same kind of machine
+//! (reference/ge-gp-spec.md §4): `cargo bench -p bt-ge`.
+//!
+//! - mapping: 100 000 random genomes of U[100, 300] codons in 0..=1000 (PonyGE2's
+//!   `map_ind_from_genome`: 43 490 /s); every valid text is also checked once, outside the
+//!   timed loop, against the strict rule and the checker;
+//! - mapping + parse and check into a tree (what a GE individual costs before simulation);
+//! - `uniform_tree` initialisation (PonyGE2: 3 445 /s);
+//! - whole generations, Cedrata-GE settings, population 100, 200 generations, trivial
+//!   fitness = phenotype length (PonyGE2: 6 823 children/s).
+
+use bt_eval::FnEvaluator;
+use bt_ge::{run, Control, GeConfig, Grammar, Invalid, MapLimits, Scratch};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: Option<f64>) {
+    let (m, lo, hi) = median(rates);
+    match baseline {
+        Some(b) => println!(
+            "{what:<58} {m:>12.0} {unit}/s [{lo:.0}–{hi:.0}]   PonyGE2 {b:>7.0}   ×{:.0}",
+            m / b
+        ),
+        None => println!("{what:<58} {m:>12.0} {unit}/s [{lo:.0}–{hi:.0}]"),
+    }
+}
+
+fn main() {
+    let g = Grammar::cedrata().expect("bt.pest compiles");
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let genomes: Vec<Vec<u32>> = (0..100_000)
+        .map(|_| {
+            let len = rng.random_range(100..=300);
+            (0..len).map(|_| rng.random_range(0..=1000)).collect()
+        })
+        .collect();
+    let mut s = Scratch::default();
+
+    // Acceptance: each genome maps to strictly-derivable, checked text, or to a reason.
+    let (mut valid, mut used_sum) = (0usize, 0usize);
+    let mut reasons = std::collections::BTreeMap::<String, usize>::new();
+    for genome in &genomes {
+        match g.map(genome, MapLimits::default(), &mut s) {
+            Ok(m) => {
+                valid += 1;
+                used_sum += m.used_codons;
+                bt_grammar::parse_strict(&s.text).expect("strict rule accepts the mapping");
+                bt_grammar::parse_and_check(&s.text).expect("checker accepts the mapping");
+            }
+            Err(e) => {
+                let key = match e {
+                    Invalid::CodonsExhausted { .. } => "codons exhausted".to_string(),
+                    other => other.to_string(),
+                };
+                *reasons.entry(key).or_default() += 1;
+            }
+        }
+    }
+    println!(
+        "100000 random genomes: {valid} valid (strict rule + checker accept all), mean {:.1} used codons; invalid: {reasons:?}",
+        used_sum as f64 / valid.max(1) as f64
+    );
+
+    let mut rates = Vec::new();
+    for _ in 0..5 {
+        let t = Instant::now();
+        let mut ok = 0usize;
+        for genome in &genomes {
+            if g.map(black_box(genome), MapLimits::default(), &mut s)
+                .is_ok()
+            {
+                ok += s.text.len();
+            }
+        }
+        black_box(ok);
+        rates.push(genomes.len() as f64 / t.elapsed().as_secs_f64());
+    }
+    report(
+        "genotype→phenotype, random genomes U[100,300]",
+        "maps",
+        rates,
+        Some(43_490.0),
+    );
+    if std::env::var_os("GE_BENCH_MAP_ONLY").is_some() {
+        return;
+    }
+
+    let mut rates = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut ok = 0usize;
+        for genome in &genomes[..20_000] {
+            if g.map(genome, MapLimits::default(), &mut s).is_ok()
+                && bt_grammar::parse_and_check(&s.text).is_ok()
+            {
+                ok += 1;
+            }
+        }
+        black_box(ok);
+        rates.push(20_000.0 / t.elapsed().as_secs_f64());
+    }
+    report(
+        "genotype→checked tree (map + pest parse + check)",
+        "maps",
+        rates,
+        Some(43_490.0),
+    );
+
+    let mut rates = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut n = 0usize;
+        for _ in 0..20_000 {
+            n += bt_ge::ops::uniform_tree(&g, &mut rng, 1000, 90).len();
+        }
+        black_box(n);
+        rates.push(20_000.0 / t.elapsed().as_secs_f64());
+    }
+    report("uniform_tree initialisation", "inds", rates, Some(3_445.0));
+
+    let ev =
+        FnEvaluator(|t: &bt_grammar::Tree, _seed: u64| bt_grammar::print_one_line(t).len() as f64);
+    let cfg = GeConfig {
+        seeds_per_evaluation: 1,
+        budget: u64::MAX / 2,
+        max_generations: Some(200),
+        ..GeConfig::default()
+    };
+    let mut rates = Vec::new();
+    let mut last = None;
+    for seed in 0..3 {
+        let t = Instant::now();
+        let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
+        let children = 100.0 * r.generations as f64;
+        rates.push(children / t.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    report(
+        "GE generations, pop 100, 200 gens, fitness = text length",
+        "children",
+        rates,
+        Some(6_823.0),
+    );
+    if let Some(r) = last {
+        let g = r.log.last().expect("log");
+        let invalid: usize = r.log.iter().skip(1).map(|g| g.invalid).sum();
+        println!(
+            "  after 200 generations: mean genome length {:.0}, mean used codons {:.1}, invalid children {:.2} %",
+            g.mean_genome_length,
+            g.mean_used_codons,
+            100.0 * invalid as f64 / (100.0 * r.generations as f64)
+        );
+    }
+}

@@ -71,6 +71,26 @@ pub(crate) struct Nt {
     pub counter: u8,
 }
 
+/// What the mapper reads per non-terminal, packed for the cache: first production,
+/// number of choices, the constant of Lemire's fast modulo for `codon % n_prods`, and the
+/// count limit (0 none, `i + 1` limit `i`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct NtHot {
+    pub first_prod: u32,
+    pub n_prods: u32,
+    pub fastmod: u64,
+    pub counter: u32,
+}
+
+impl NtHot {
+    /// `codon % n_prods` without a division (exact for 32-bit operands).
+    #[inline(always)]
+    pub fn choice(&self, codon: u32) -> u32 {
+        let low = self.fastmod.wrapping_mul(codon as u64);
+        ((low as u128 * self.n_prods as u128) >> 64) as u32
+    }
+}
+
 /// Symbol encoding in the table: non-terminal ids are below `TERM`.
 pub(crate) const TERM: u32 = 1 << 30;
 pub(crate) const SEP: u32 = 1 << 31;
@@ -80,6 +100,9 @@ pub(crate) const SEP: u32 = 1 << 31;
 #[derive(Clone, Debug)]
 pub struct Grammar {
     pub(crate) nts: Vec<Nt>,
+    pub(crate) hot: Vec<NtHot>,
+    /// Deepest non-terminal any derivation can reach (root = 1); `None` if recursive.
+    pub(crate) max_derivation_depth: Option<u32>,
     /// Production `p` has symbols `syms_rev[prod_start[p]..prod_start[p + 1]]`, stored in
     /// reverse so that they are pushed onto the derivation stack as they are.
     pub(crate) prod_start: Vec<u32>,
@@ -87,6 +110,7 @@ pub struct Grammar {
     /// Terminal `t` is `pool[terms[t].0..terms[t].1]`.
     pub(crate) terms: Vec<(u32, u32)>,
     pub(crate) pool: String,
+    pub(crate) term_strs: Vec<Box<str>>,
     pub(crate) sep: String,
     pub(crate) start: u32,
     pub(crate) limits: Vec<CountLimit>,
@@ -208,10 +232,13 @@ impl Grammar {
         }
         let mut g = Grammar {
             nts,
+            hot: Vec::new(),
+            max_derivation_depth: None,
             prod_start: vec![0],
             syms_rev: Vec::new(),
             terms: Vec::new(),
             pool: String::new(),
+            term_strs: Vec::new(),
             sep,
             start: start_id,
             limits: limits.to_vec(),
@@ -248,7 +275,45 @@ impl Grammar {
         }
         g.display = choices;
         g.compute_min_steps()?;
+        g.term_strs = g
+            .terms
+            .iter()
+            .map(|&(a, b)| Box::from(&g.pool[a as usize..b as usize]))
+            .collect();
+        g.hot = g
+            .nts
+            .iter()
+            .map(|n| NtHot {
+                first_prod: n.first_prod,
+                n_prods: n.n_prods,
+                fastmod: (u64::MAX / n.n_prods.max(1) as u64).wrapping_add(1),
+                counter: n.counter as u32,
+            })
+            .collect();
+        g.max_derivation_depth = g.deepest(g.start, &mut vec![0; g.nts.len()]);
         Ok(g)
+    }
+
+    /// Deepest non-terminal below `nt` (itself = 1), or `None` on a cycle. `state`: 0 not
+    /// visited, 1 on the current path, `d + 2` done with depth `d`.
+    fn deepest(&self, nt: u32, state: &mut Vec<u32>) -> Option<u32> {
+        match state[nt as usize] {
+            0 => {}
+            1 => return None,
+            d => return Some(d - 2),
+        }
+        state[nt as usize] = 1;
+        let n = &self.nts[nt as usize];
+        let mut d = 1;
+        for p in n.first_prod..n.first_prod + n.n_prods {
+            for &s in self.prod_syms(p as usize) {
+                if s < TERM {
+                    d = d.max(1 + self.deepest(s, state)?);
+                }
+            }
+        }
+        state[nt as usize] = d + 2;
+        Some(d)
     }
 
     /// PonyGE2's `min_steps` by fixed point; fails if some rule can never finish.
@@ -306,12 +371,6 @@ impl Grammar {
     #[inline]
     pub(crate) fn prod_syms(&self, p: usize) -> &[u32] {
         &self.syms_rev[self.prod_start[p] as usize..self.prod_start[p + 1] as usize]
-    }
-
-    #[inline]
-    pub(crate) fn term(&self, t: u32) -> &str {
-        let (a, b) = self.terms[(t & !TERM) as usize];
-        &self.pool[a as usize..b as usize]
     }
 
     /// Number of non-terminals reached from the start rule.
@@ -672,6 +731,28 @@ mod tests {
             what: "z",
         }];
         assert!(Grammar::compile(src, "s", &lim).is_err());
+    }
+
+    #[test]
+    fn fast_modulo_is_exact() {
+        for k in 1..=300u32 {
+            let h = NtHot {
+                first_prod: 0,
+                n_prods: k,
+                fastmod: (u64::MAX / k as u64).wrapping_add(1),
+                counter: 0,
+            };
+            for c in (0..=70_000u32).chain([u32::MAX - 1, u32::MAX, 1 << 31]) {
+                assert_eq!(h.choice(c), c % k, "{c} % {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn cedrata_is_not_recursive() {
+        let g = Grammar::cedrata().unwrap();
+        let d = g.max_derivation_depth.unwrap();
+        assert!((6..=90).contains(&d), "{d}");
     }
 
     #[test]

@@ -45,7 +45,9 @@ impl std::fmt::Display for Invalid {
 pub struct Mapped {
     /// Codons read (PonyGE2's `used_codons`, counting re-reads when wrapping).
     pub used_codons: usize,
-    /// Deepest non-terminal expanded (root = 1).
+    /// Deepest non-terminal expanded (root = 1). For a non-recursive grammar that fits
+    /// the depth limit, the fast path does not track depth and reports the grammar's
+    /// deepest possible derivation instead.
     pub depth: usize,
 }
 
@@ -53,6 +55,7 @@ pub struct Mapped {
 #[derive(Default, Debug)]
 pub struct Scratch {
     stack: Vec<u64>,
+    stack32: Vec<u32>,
     /// The phenotype of the last successful mapping.
     pub text: String,
 }
@@ -84,7 +87,88 @@ impl Grammar {
         limits: MapLimits,
         scratch: &mut Scratch,
     ) -> Result<Mapped, Invalid> {
-        let Scratch { stack, text } = scratch;
+        // A non-recursive grammar whose deepest derivation fits the limit (bt.pest's
+        // `cedrata`) needs no depth bookkeeping: take the lean loop.
+        match self.max_derivation_depth {
+            Some(d) if d as usize <= limits.max_depth => {
+                self.map_shallow(genome, limits, scratch, d as usize)
+            }
+            _ => self.map_tracking_depth(genome, limits, scratch),
+        }
+    }
+
+    /// The mapping loop without depth tracking; `depth` is reported as the grammar's bound.
+    fn map_shallow(
+        &self,
+        genome: &[u32],
+        limits: MapLimits,
+        scratch: &mut Scratch,
+        depth_bound: usize,
+    ) -> Result<Mapped, Invalid> {
+        let Scratch { stack, text, .. } = scratch;
+        stack.clear();
+        text.clear();
+        let n = genome.len();
+        let readable = n.saturating_mul(limits.max_wraps.saturating_add(1));
+        let mut stack32: Vec<u32> = std::mem::take(&mut scratch.stack32);
+        stack32.clear();
+        stack32.push(self.start);
+        let mut used = 0usize;
+        let mut counts = [0usize; MAX_LIMITS];
+        let mut pending = false;
+        let result = loop {
+            let Some(sym) = stack32.pop() else {
+                break Ok(Mapped {
+                    used_codons: used,
+                    depth: depth_bound,
+                });
+            };
+            if sym < TERM {
+                if used >= readable {
+                    break Err(Invalid::CodonsExhausted { used });
+                }
+                let nt = self.hot[sym as usize];
+                if nt.counter != 0 {
+                    let i = nt.counter as usize - 1;
+                    counts[i] += 1;
+                    if counts[i] > self.limits[i].max {
+                        break Err(Invalid::TooMany {
+                            what: self.limits[i].what,
+                            max: self.limits[i].max,
+                        });
+                    }
+                }
+                let codon = if used < n {
+                    genome[used]
+                } else {
+                    genome[used % n]
+                };
+                used += 1;
+                let p = (nt.first_prod + nt.choice(codon)) as usize;
+                let (a, b) = (self.prod_start[p] as usize, self.prod_start[p + 1] as usize);
+                stack32.extend_from_slice(&self.syms_rev[a..b]);
+            } else if sym & SEP != 0 {
+                pending = true;
+            } else {
+                if pending && !text.is_empty() {
+                    text.push_str(&self.sep);
+                }
+                pending = false;
+                text.push_str(&self.term_strs[(sym & !TERM) as usize]);
+            }
+        };
+        scratch.stack32 = stack32;
+        result
+    }
+
+    /// The general loop: every stack entry carries its depth.
+    fn map_tracking_depth(
+        &self,
+        genome: &[u32],
+        limits: MapLimits,
+        scratch: &mut Scratch,
+    ) -> Result<Mapped, Invalid> {
+        let Scratch { stack, text, .. } = scratch;
         stack.clear();
         text.clear();
         let n = genome.len();
@@ -106,7 +190,7 @@ impl Grammar {
                     text.push_str(&self.sep);
                 }
                 pending = false;
-                text.push_str(self.term(sym));
+                text.push_str(&self.term_strs[(sym & !TERM) as usize]);
                 continue;
             }
             let depth = e >> 32;
@@ -118,7 +202,7 @@ impl Grammar {
             if used >= readable {
                 return Err(Invalid::CodonsExhausted { used });
             }
-            let nt = &self.nts[sym as usize];
+            let nt = self.hot[sym as usize];
             if nt.counter != 0 {
                 let i = nt.counter as usize - 1;
                 counts[i] += 1;
@@ -136,7 +220,7 @@ impl Grammar {
             };
             used += 1;
             deepest = deepest.max(depth);
-            let p = nt.first_prod + codon % nt.n_prods;
+            let p = nt.first_prod + nt.choice(codon);
             let child = (depth + 1) << 32;
             for &s in self.prod_syms(p as usize) {
                 stack.push(child | s as u64);
