@@ -93,11 +93,16 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(2_000_000usize);
         println!("profile {}", profile.name);
+        // BTC_BENCH_ONLY=control runs only the first section (for instruction counts).
+        let only_control = std::env::var("BTC_BENCH_ONLY").is_ok_and(|v| v == "control");
         bench("control_step (view + tick)", steps, |i| {
             let r = &mut robots[i % ROBOTS as usize];
             let a = r.control_step(&program, &Interpreter, &frames[i % FRAMES]);
             black_box(a);
         });
+        if only_control {
+            continue;
+        }
         bench("view update only", steps, |i| {
             let r = &mut robots[i % ROBOTS as usize];
             let id = r.id();
