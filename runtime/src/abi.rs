@@ -182,7 +182,7 @@ mod tests {
 
     use super::*;
     use crate::program::{Module, Op};
-    use crate::testing::{random_sensors, random_tree};
+    use crate::testing::{compare_engines, random_sensors, random_tree};
     use crate::{Interpreter, Profile, TickEngine};
     use bt_grammar::ControlKind;
     use rand::{Rng, SeedableRng};
@@ -325,24 +325,45 @@ mod tests {
             let tree = random_tree(&mut gen);
             for profile in [Profile::paper(), Profile::automode()] {
                 let program = Program::new(&tree, profile);
-                let mut a = Robot::new(&program, 0, t);
-                let mut b = Robot::new(&program, 0, t);
-                let mut world = ChaCha8Rng::seed_from_u64(t);
-                for tick in 0..400 {
-                    let s = random_sensors(&mut world, 0);
-                    let oa = a.control_step(&program, &Interpreter, &s);
-                    let ob = b.control_step(&program, &Lowered, &s);
-                    assert_eq!(
-                        (oa.left_cm_s.to_bits(), oa.right_cm_s.to_bits(), oa.signal),
-                        (ob.left_cm_s.to_bits(), ob.right_cm_s.to_bits(), ob.signal),
-                        "tree {t} tick {tick}: {}",
-                        bt_grammar::print_one_line(&tree)
+                if let Err(d) = compare_engines(&Interpreter, &Lowered, &program, t, t, 400) {
+                    panic!(
+                        "{} ({}): {d}",
+                        bt_grammar::print_one_line(&tree),
+                        profile.name
                     );
-                    assert_eq!(a.last_status(), b.last_status());
                 }
-                assert_eq!(a.rng_mut().get_word_pos(), b.rng_mut().get_word_pos());
             }
         }
+    }
+
+    /// The harness itself must catch an engine that skips a draw.
+    #[test]
+    fn compare_engines_catches_a_skipped_draw() {
+        struct Sloppy;
+        impl TickEngine for Sloppy {
+            fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+                // Evaluates the condition without its Bernoulli draw.
+                let _ = (program, robot);
+                Status::Failure
+            }
+            fn name(&self) -> &'static str {
+                "sloppy"
+            }
+        }
+        let tree = bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.0) }")
+            .expect("valid");
+        let program = Program::new(&tree, Profile::paper());
+        // beta = 0 never draws: indistinguishable.
+        assert_eq!(
+            compare_engines(&Interpreter, &Sloppy, &program, 1, 1, 50),
+            Ok(())
+        );
+        let tree = bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.000001) }")
+            .expect("valid");
+        let program = Program::new(&tree, Profile::paper());
+        let d = compare_engines(&Interpreter, &Sloppy, &program, 1, 1, 50).expect_err("diverges");
+        assert_eq!(d.tick, 0);
+        assert!(d.what.contains("RNG"), "{d}");
     }
 
     #[test]

@@ -1,7 +1,9 @@
-//! Generators for differential tests of engines (the JIT against the interpreter): random
-//! Cedrata-shaped trees and random raw readings, each a pure function of the RNG given.
+//! Differential tests of engines (the JIT against the interpreter): random Cedrata-shaped
+//! trees and random raw readings, each a pure function of the RNG given, and
+//! [`compare_engines`], which runs two engines side by side and reports the first
+//! difference in status, actuators, memory slots or random draws.
 
-use crate::{RabPacket, RawSensors};
+use crate::{Program, RabPacket, RawSensors, Robot, TickEngine};
 use bt_grammar::{ControlKind, Tree};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -80,4 +82,67 @@ fn random_node(rng: &mut ChaCha8Rng, depth: usize) -> bt_grammar::Node {
         }
     }
     Node::leaf(Leaf::new(module, args))
+}
+
+/// Where two engines first disagreed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    /// Control step (0-based) of the first difference.
+    pub tick: usize,
+    /// What differed, with both values.
+    pub what: String,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "tick {}: {}", self.tick, self.what)
+    }
+}
+
+/// Runs `program` for `ticks` control steps on two robots with the same seed, one per
+/// engine, on the same random readings (from `world_seed`), and compares after every step
+/// the root status, the wheel bits, the signal, the memory slots and the RNG position.
+/// `Ok` means the candidate engine is indistinguishable from the reference on this run.
+pub fn compare_engines(
+    reference: &dyn TickEngine,
+    candidate: &dyn TickEngine,
+    program: &Program,
+    robot_seed: u64,
+    world_seed: u64,
+    ticks: usize,
+) -> Result<(), Divergence> {
+    use rand::SeedableRng;
+    let mut a = Robot::new(program, 0, robot_seed);
+    let mut b = Robot::new(program, 0, robot_seed);
+    let mut world = ChaCha8Rng::seed_from_u64(world_seed);
+    for tick in 0..ticks {
+        let s = random_sensors(&mut world, 0);
+        let oa = a.control_step(program, reference, &s);
+        let ob = b.control_step(program, candidate, &s);
+        let diverged = |what: String| Err(Divergence { tick, what });
+        if a.last_status() != b.last_status() {
+            return diverged(format!(
+                "status {:?} vs {:?}",
+                a.last_status(),
+                b.last_status()
+            ));
+        }
+        if (oa.left_cm_s.to_bits(), oa.right_cm_s.to_bits(), oa.signal)
+            != (ob.left_cm_s.to_bits(), ob.right_cm_s.to_bits(), ob.signal)
+        {
+            return diverged(format!("actuators {oa:?} vs {ob:?}"));
+        }
+        if a.memory_slots() != b.memory_slots() {
+            return diverged(format!(
+                "memory {:?} vs {:?}",
+                a.memory_slots(),
+                b.memory_slots()
+            ));
+        }
+        let (pa, pb) = (a.rng_mut().get_word_pos(), b.rng_mut().get_word_pos());
+        if pa != pb {
+            return diverged(format!("RNG word position {pa} vs {pb}"));
+        }
+    }
+    Ok(())
 }
