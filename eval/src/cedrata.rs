@@ -761,6 +761,13 @@ pub fn random_tree(rng: &mut impl Rng) -> Tree {
     Tree::new(Node::control(root_kind, children))
 }
 
+/// `n` random trees from `seed` (ChaCha8), for tests and benches that do not carry an RNG.
+pub fn random_trees(seed: u64, n: usize) -> Vec<Tree> {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n).map(|_| random_tree(&mut rng)).collect()
+}
+
 fn random_leaf(rng: &mut impl Rng, counts: &mut (usize, usize)) -> Option<Leaf> {
     let kinds: Vec<LeafKind> = [
         (LeafKind::Action, counts.0 < MAX_ACTIONS),
