@@ -852,4 +852,40 @@ mod tests {
             .iter()
             .any(|p| p.code == "too-deep" || p.code == "xml-syntax"));
     }
+
+    #[test]
+    fn mutated_xml_never_panics() {
+        use rand::{Rng, SeedableRng};
+        let base = export(
+            &tree("selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } sequence* { receiving_signal(s = any) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 60) }"),
+            "MainTree",
+        );
+        let pieces = [
+            "<", ">", "/", "\"", "=", " ", "Sequence", "Stop", "x", "&amp;", "{", "_", "é",
+        ];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..3000 {
+            let mut s = base.clone();
+            for _ in 0..rng.random_range(1..4) {
+                let mut at = rng.random_range(0..s.len());
+                while !s.is_char_boundary(at) {
+                    at -= 1;
+                }
+                if rng.random_bool(0.5) {
+                    s.insert_str(at, pieces[rng.random_range(0..pieces.len())]);
+                } else {
+                    let mut end = (at + rng.random_range(1..20)).min(s.len());
+                    while !s.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    s.replace_range(at..end, "");
+                }
+            }
+            if let Err(ps) = import(&s) {
+                for p in &ps {
+                    assert!(p.span.start <= p.span.end && p.span.end <= s.len(), "{p:?}");
+                }
+            }
+        }
+    }
 }

@@ -460,3 +460,108 @@ fn truncation_warnings_point_at_the_values() {
         assert!(truncation_warnings(&tree(bt)).is_empty());
     }
 }
+
+#[test]
+fn random_token_soups_never_panic() {
+    use rand::{Rng, SeedableRng};
+    let vocabulary = [
+        "--nroot",
+        "--nchildroot",
+        "--n0",
+        "--n1",
+        "--n00",
+        "--n01",
+        "--n10",
+        "--n000",
+        "--nchild0",
+        "--nchild1",
+        "--nchild00",
+        "--a0",
+        "--a00",
+        "--a01",
+        "--c0",
+        "--c00",
+        "--c10",
+        "--rwm0",
+        "--p0",
+        "--p00",
+        "--p01",
+        "--sig0",
+        "--w00",
+        "--att01",
+        "--min1",
+        "--dmin00",
+        "--tmax0",
+        "--bt-config",
+        "0",
+        "1",
+        "2",
+        "3",
+        "4",
+        "5",
+        "6",
+        "7",
+        "9",
+        "11",
+        "-1",
+        "0.5",
+        "1e400",
+        "99999999999999999999",
+        "x",
+        "--",
+        "",
+    ];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+    let mut accepted = 0;
+    for round in 0..20_000 {
+        // Half pure soups, half mutations of a reference line.
+        let mut words: Vec<&str> = if round % 2 == 0 {
+            let n = rng.random_range(0..24);
+            (0..n)
+                .map(|_| vocabulary[rng.random_range(0..vocabulary.len())])
+                .collect()
+        } else {
+            REFERENCE[rng.random_range(0..REFERENCE.len())]
+                .2
+                .split(' ')
+                .collect()
+        };
+        for _ in 0..rng.random_range(0..3) {
+            if words.is_empty() {
+                break;
+            }
+            let i = rng.random_range(0..words.len());
+            match rng.random_range(0..4) {
+                0 => {
+                    words.remove(i);
+                }
+                1 => words[i] = vocabulary[rng.random_range(0..vocabulary.len())],
+                2 => {
+                    let j = rng.random_range(0..words.len());
+                    words.swap(i, j);
+                }
+                _ => words.insert(i, vocabulary[rng.random_range(0..vocabulary.len())]),
+            }
+        }
+        let line = words.join(" ");
+        match import(&line) {
+            Ok(i) => {
+                accepted += 1;
+                // Whatever is accepted exports and comes back.
+                let again = export(&i.tree).unwrap();
+                assert!(import(&again).unwrap().tree.same(&i.tree), "{line}");
+            }
+            Err(ps) => {
+                assert!(ps.iter().any(|p| p.severity == Severity::Error), "{line}");
+                for p in &ps {
+                    assert!(
+                        p.span.start <= p.span.end && p.span.end <= line.len(),
+                        "{line}: {p:?}"
+                    );
+                }
+            }
+        }
+    }
+    // Some mutations (a swapped value, a changed module id) still make a tree.
+    assert!(accepted > 500, "{accepted}");
+}
