@@ -23,14 +23,24 @@ pub const TICK: f64 = 0.1;
 /// Physics sub-steps per tick (ARGoS dynamics2d: 10 iterations per tick).
 pub const SUBSTEPS: usize = 10;
 /// Contact-projection passes per sub-step.
-pub const CONTACT_PASSES: usize = 4;
+pub const CONTACT_PASSES: usize = 20;
 /// Largest body acceleration (m/s²): dynamics2d's differential-steering joint force 1.5 N on
 /// the e-puck's 0.4 kg.
 pub const MAX_ACCEL: f64 = 1.5 / 0.4;
-/// Coulomb friction coefficient robot–wall (chipmunk multiplies the shapes' 0.7 and 1.0).
-pub const WALL_FRICTION: f64 = 0.7;
+/// Coulomb friction robot–wall: chipmunk multiplies the shapes' coefficients, e-puck 0.7
+/// (`dynamics2d_epuck_model.cpp`) × static box 0.1 (`dynamics2d_box_model.cpp`).
+pub const WALL_FRICTION: f64 = 0.7 * 0.1;
+/// Coulomb friction robot–robot: 0.7 × 0.7.
+pub const ROBOT_FRICTION: f64 = 0.7 * 0.7;
+/// Contacts are projected to 2r + SKIN and walls to r + SKIN, so that the small residuals
+/// a finite number of passes leaves in a jam stay inside the skin instead of counting as
+/// overlap (m; 10 µm, physically negligible).
+pub const SKIN: f64 = 1e-5;
 /// Tolerance of the no-overlap invariant (m): centres closer than 2r − this overlap.
 pub const OVERLAP_TOL: f64 = 1e-9;
+
+/// Diagnostic counter: robot sub-steps undone by the invariant guard.
+pub static REVERTS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// Proximity ring: radius of the ray starts (m).
 pub const PROX_RING: f64 = 0.036;
@@ -256,7 +266,12 @@ impl World {
                 self.y[i] += self.vy[i] * dt;
                 self.theta[i] += w * dt;
             }
-            for _ in 0..CONTACT_PASSES {
+            for pass in 0..CONTACT_PASSES {
+                // Friction acts on the penetration this sub-step's motion made, i.e. in the
+                // first pass: later passes only redistribute residuals, and charging them
+                // friction again would count the same normal impulse many times.
+                let mu_rr = if pass == 0 { ROBOT_FRICTION } else { 0.0 };
+                let mu_w = if pass == 0 { WALL_FRICTION } else { 0.0 };
                 let mut any = false;
                 for &(i, j) in &pairs {
                     let (i, j) = (i as usize, j as usize);
@@ -266,6 +281,7 @@ impl World {
                     if d2 >= min_d * min_d {
                         continue;
                     }
+                    let target = min_d + SKIN;
                     any = true;
                     let d = d2.sqrt();
                     let (nx, ny) = if d > 0.0 {
@@ -275,11 +291,22 @@ impl World {
                     };
                     // Equal masses: each body gives way by half the overlap, as an
                     // inelastic contact between two 0.4 kg discs does.
-                    let half = 0.5 * (min_d - d);
-                    self.x[i] -= nx * half;
-                    self.y[i] -= ny * half;
-                    self.x[j] += nx * half;
-                    self.y[j] += ny * half;
+                    let half = 0.5 * (target - d);
+                    // Coulomb friction on the relative slide of this sub-step, at most μ
+                    // times the normal correction, shared equally.
+                    let (tx, ty) = (-ny, nx);
+                    // Slip of the touching surfaces: the centres' relative slide plus the
+                    // bodies' spin (ω × r at the contact point), as chipmunk's friction
+                    // sees it: a spinning robot rolls its neighbour along.
+                    let spin = ROBOT_RADIUS * (targets[i].2 + targets[j].2) * dt;
+                    let slide = (self.x[j] - self.old_x[j] - self.x[i] + self.old_x[i]) * tx
+                        + (self.y[j] - self.old_y[j] - self.y[i] + self.old_y[i]) * ty
+                        - spin;
+                    let cut = 0.5 * slide.abs().min(mu_rr * 2.0 * half) * slide.signum();
+                    self.x[i] += -nx * half + tx * cut;
+                    self.y[i] += -ny * half + ty * cut;
+                    self.x[j] += nx * half - tx * cut;
+                    self.y[j] += ny * half - ty * cut;
                 }
                 for i in 0..n {
                     let (x, y) = (self.x[i], self.y[i]);
@@ -291,15 +318,17 @@ impl World {
                         if s <= 0.0 {
                             continue;
                         }
+                        let s = s + SKIN;
                         any = true;
                         self.x[i] -= s * nx;
                         self.y[i] -= s * ny;
                         // Coulomb friction: the tangential slide of this sub-step shrinks by
                         // at most μ times the normal correction.
                         let (tx, ty) = (-ny, nx);
-                        let slide =
-                            (self.x[i] - self.old_x[i]) * tx + (self.y[i] - self.old_y[i]) * ty;
-                        let cut = slide.abs().min(WALL_FRICTION * s) * slide.signum();
+                        let slide = (self.x[i] - self.old_x[i]) * tx
+                            + (self.y[i] - self.old_y[i]) * ty
+                            + ROBOT_RADIUS * targets[i].2 * dt;
+                        let cut = slide.abs().min(mu_w * s) * slide.signum();
                         self.x[i] -= cut * tx;
                         self.y[i] -= cut * ty;
                     }
@@ -343,6 +372,7 @@ impl World {
                 if self.bad[i] {
                     if self.x[i] != self.old_x[i] || self.y[i] != self.old_y[i] {
                         changed = true;
+                        REVERTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     }
                     self.x[i] = self.old_x[i];
                     self.y[i] = self.old_y[i];
