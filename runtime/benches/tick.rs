@@ -1,6 +1,8 @@
 //! Interpreter throughput: control steps per second of a MARKER AGGREGATION
-//! reference-style tree on synthetic sensor readings (20 robots, packets at the design
-//! noise's 15 % delivery rate, a black patch now and then, walls now and then).
+//! reference-style tree on synthetic sensor readings: 20 robots, each of the 19 others heard
+//! with probability 0.075 per tick (the design noise's 15 % delivery × about half the swarm
+//! in range and line of sight; ~15 messages in the 11-tick buffer), 20 % of them with
+//! signal 1 (so meeting runs most ticks), a black patch now and then, walls now and then.
 //!
 //! Run with `cargo bench -p bt-runtime --bench tick`. Wall times are best of 5; on a loaded
 //! machine count instructions instead: `BTC_BENCH_STEPS=100000 valgrind --tool=callgrind …`.
