@@ -25,7 +25,10 @@
 //! profiles except for the named [`Profile`] switches: exploration turns
 //! `max(1, Uniform{0..tau−1})` ticks (paper: `{0..tau}`); grouping and meeting avoid
 //! obstacles with gain 6, isolation with 5 (paper: 5 for all); the attraction is
-//! Σ α/(1+range) over the buffered messages (paper: α·r).
+//! Σ α/(1+range) over the buffered messages (paper: α·r), and with no neighbour heard it is
+//! the zero vector (paper: (1, ∠0)); meeting succeeds at a centre-of-mass distance ≤ dmin
+//! (paper: <); acknowledgement runs tmax + 1 ticks before it fails (`wait > tmax`; paper:
+//! "after tmax ticks").
 
 use crate::program::Module;
 use crate::robot::Status;
