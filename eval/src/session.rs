@@ -141,6 +141,16 @@ impl<E: Evaluator> DesignSession<E> {
         self.log.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// Shows where the search stands inside an iteration (irace's race steps), without
+    /// logging anything.
+    pub fn show_status(&self, iteration: u64, alive: u64, best_mean: Option<f64>) {
+        self.progress.set_status(&Status {
+            iteration,
+            alive: Some(alive),
+            best_mean,
+        });
+    }
+
     /// Ends an iteration or generation: `alive` configurations (irace) or the population
     /// size, and its elites (best first). Writes the checkpoint; an error means the run
     /// can no longer be resumed and should stop.

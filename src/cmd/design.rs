@@ -504,6 +504,9 @@ mod methods {
     impl<E: Evaluator> irace::Observer for IraceObserver<'_, E> {
         fn race_step(&mut self, p: &irace::Progress) {
             self.alive = p.alive;
+            // The race's best mean so far is on few instances; show it for orientation.
+            self.session
+                .show_status(p.iteration as u64, p.alive as u64, Some(-p.best_mean));
         }
 
         fn iteration(&mut self, log: &irace::IterationLog) {
