@@ -60,6 +60,9 @@
 //! - A key the module does not read is ignored by AutoMoDe; btc warns (`unused-parameter`).
 //!   Tokens AutoMoDe would silently skip (unknown words, a token of node X inside the slice
 //!   of node Y) are errors: they are always a mistake in a hand-written line.
+//! - A node's type and, for control nodes, its `--nchild{id} N` are read at the start of its
+//!   slice, where irace and [`export`] write them; a leaf's key/value pairs may come in any
+//!   order within its slice, as AutoMoDe's `std::find` allows.
 //! - Anything before `--bt-config` (the rest of an `automode_main_bt` call) is skipped.
 //! - Node ids are at most 5 digits, as in the builder, so nesting (and recursion) is
 //!   bounded whatever the input.
