@@ -43,6 +43,10 @@
 //!   itself returns success or failure. Leaves written for BT.CPP must make `onHalted()` a
 //!   no-op to match; the reset of a halted `Sequence`/`Fallback` below a reactive node cannot
 //!   be turned off, so such nested memory nodes can differ.
+//! - btc actions return RUNNING, so in BT.CPP they are `StatefulActionNode`s (a
+//!   `SyncActionNode` may not return RUNNING); `onStart()` is called again after every halt,
+//!   so it must do exactly what `onRunning()` does (one control step), not re-initialise.
+//!   Conditions never return RUNNING and are plain `ConditionNode`s.
 //! - Some BT.CPP 4.x releases make `ReactiveSequence`/`ReactiveFallback` throw when two
 //!   different children return RUNNING on different ticks; btc trees do that routinely
 //!   (`sequence { grouping(…) exploration(…) }`). Call `EnableException(false)` on both where
