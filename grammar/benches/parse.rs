@@ -1,1 +1,135 @@
-fn main() {}
+//! Parse + check time (`cargo bench -p bt-grammar --bench parse`).
+//!
+//! A Cedrata tree has at most 15 nodes, so a 1 MB `.bt` file is either mostly comments
+//! (valid) or a huge invalid tree. Both are measured, plus a missing `}` at the end of 1 MB
+//! (the failure path: pest, then the syntax diagnoser) and the small trees GE parses by
+//! the million. Target: under 100 ms per 1 MB.
+
+use bt_grammar::random::random_tree;
+use rand::SeedableRng;
+use std::time::{Duration, Instant};
+
+const MB: usize = 1 << 20;
+
+/// Runs `f` `n` times; the minimum and median wall time.
+fn time(n: usize, mut f: impl FnMut()) -> (Duration, Duration) {
+    let mut v: Vec<Duration> = (0..n)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .collect();
+    v.sort();
+    (v[0], v[n / 2])
+}
+
+fn report(name: &str, bytes: usize, n: usize, f: impl FnMut()) {
+    let (min, median) = time(n, f);
+    let mbs = bytes as f64 / MB as f64 / median.as_secs_f64();
+    println!(
+        "{name:<44} {:>8.1} KB  min {:>9.3} ms  median {:>9.3} ms  {mbs:>7.1} MB/s",
+        bytes as f64 / 1024.0,
+        min.as_secs_f64() * 1e3,
+        median.as_secs_f64() * 1e3
+    );
+}
+
+fn main() {
+    // 1 MB, valid: the marker-aggregation tree with a comment block before every node.
+    let block =
+        "// A long explanation of the strategy, repeated to make a large file.\n".repeat(40);
+    let nodes = [
+        "selector {",
+        "sequence {",
+        "black_floor(beta = 1.0)",
+        "emit_signal(s = 1)",
+        "}",
+        "sequence {",
+        "receiving_signal(s = 1)",
+        "meeting(s = 1, dmin = 10.0, alpha = 3.0)",
+        "}",
+        "exploration(tau = 50)",
+        "}",
+    ];
+    let reps = MB / (block.len() * nodes.len()) + 1;
+    let mut commented = String::new();
+    for n in nodes {
+        for _ in 0..reps {
+            commented.push_str(&block);
+        }
+        commented.push_str(n);
+        commented.push('\n');
+    }
+    assert!(bt_grammar::parse_and_check(&commented).is_ok());
+    report("valid, comment-heavy (1 MB)", commented.len(), 21, || {
+        let _ = bt_grammar::parse_and_check(&commented);
+    });
+
+    // 1 MB, invalid: one control node with ~48 000 leaves, each out of domain.
+    let mut invalid = String::from("selector {\n");
+    while invalid.len() < MB {
+        invalid.push_str("    exploration(tau = 0)\n");
+    }
+    invalid.push_str("}\n");
+    let n_errors = bt_grammar::parse_and_check(&invalid)
+        .err()
+        .map_or(0, |p| p.len());
+    assert!(n_errors > 40_000, "{n_errors}");
+    report(
+        &format!("invalid, {n_errors} errors (1 MB)"),
+        invalid.len(),
+        11,
+        || {
+            let _ = bt_grammar::parse_and_check(&invalid);
+        },
+    );
+
+    report("  of which parse only (1 MB)", invalid.len(), 11, || {
+        let _ = bt_grammar::parse(&invalid);
+    });
+
+    // 2 MB, twice as many errors: the time must double, not quadruple.
+    let mut invalid2 = String::from("selector {\n");
+    while invalid2.len() < 2 * MB {
+        invalid2.push_str("    exploration(tau = 0)\n");
+    }
+    invalid2.push_str("}\n");
+    report(
+        "invalid, twice the errors (2 MB)",
+        invalid2.len(),
+        11,
+        || {
+            let _ = bt_grammar::parse_and_check(&invalid2);
+        },
+    );
+
+    report("  of which parse only (2 MB)", invalid2.len(), 11, || {
+        let _ = bt_grammar::parse(&invalid2);
+    });
+
+    // 1 MB with the last `}` missing: pest fails at the end, then the diagnoser runs.
+    let unclosed = &invalid[..invalid.len() - 2];
+    assert!(bt_grammar::parse(unclosed).is_err());
+    report("syntax error at the end (1 MB)", unclosed.len(), 11, || {
+        let _ = bt_grammar::parse(unclosed);
+    });
+
+    // Small trees, as GE and the irace encoding produce them.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let texts: Vec<String> = (0..1000)
+        .map(|_| bt_grammar::print_one_line(&random_tree(&mut rng)))
+        .collect();
+    let total: usize = texts.iter().map(String::len).sum();
+    let (_, median) = time(11, || {
+        for t in &texts {
+            let _ = bt_grammar::parse_and_check(t);
+        }
+    });
+    println!(
+        "{:<44} {:>8.1} B    {:>9.2} µs per tree",
+        "1000 random trees, one line each",
+        total as f64 / 1000.0,
+        median.as_secs_f64() * 1e6 / 1000.0
+    );
+}

@@ -30,8 +30,13 @@ pub const MAX_SOURCE_LEN: usize = 4 << 20;
 /// Parses a `.bt` text with the permissive rule `file`.
 pub fn parse(src: &str) -> Result<SyntaxTree, Problem> {
     check_nesting(src)?;
-    let mut pairs = BtParser::parse(Rule::file, src)
-        .map_err(|e| crate::syntax::diagnose(src).unwrap_or_else(|| translate(src, e)))?;
+    let mut pairs = BtParser::parse(Rule::file, src).map_err(|e| {
+        crate::syntax::diagnose(src).unwrap_or_else(|| {
+            // The diagnoser accepted what pest rejected: a bug, but the user still
+            // gets pest's error in words. The mutation fuzz test looks for this note.
+            translate(src, e).with_note("(reported by the grammar directly)")
+        })
+    })?;
     let file = pairs
         .next()
         .ok_or_else(|| Problem::error("syntax-error", Span::NONE, "empty parse"))?;

@@ -510,6 +510,44 @@ mod tests {
         }
     }
 
+    /// The reader and the grammar accept exactly the same texts: checked on mutants of
+    /// random trees (both directions, so neither is more permissive than the other).
+    #[test]
+    fn agrees_with_the_grammar() {
+        use crate::parser::{BtParser, Rule};
+        use pest::Parser;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+        let alphabet = b"{}()=,*/\n .-+e019_sqx";
+        let mut accepted = 0;
+        for i in 0..20_000 {
+            let t = crate::random::random_tree(&mut rng);
+            let base = if i % 2 == 0 {
+                crate::print(&t)
+            } else {
+                crate::print_one_line(&t)
+            };
+            let mut b = base.into_bytes();
+            for _ in 0..rng.random_range(1..=3) {
+                let at = rng.random_range(0..b.len());
+                match rng.random_range(0..3) {
+                    0 => {
+                        b.remove(at);
+                    }
+                    1 => b.insert(at, alphabet[rng.random_range(0..alphabet.len())]),
+                    _ => b[at] = alphabet[rng.random_range(0..alphabet.len())],
+                }
+            }
+            let Ok(src) = String::from_utf8(b) else {
+                continue;
+            };
+            let pest_ok = BtParser::parse(Rule::file, &src).is_ok();
+            assert_eq!(pest_ok, diagnose(&src).is_none(), "{src:?}");
+            accepted += pest_ok as usize;
+        }
+        assert!(accepted > 1000, "{accepted}");
+    }
+
     #[test]
     fn number_rule_matches_the_grammar() {
         for (s, ok) in [
