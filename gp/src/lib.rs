@@ -1,1 +1,34 @@
-//! bt-gp
+//! `bt-gp`: Cedrata-GP, genetic programming on behavior trees (paper Table 2), after the
+//! DEAP setup of the paper.
+//!
+//! Individuals are checked trees ([`bt_grammar::Tree`]). [`gen`] draws half-and-half
+//! trees, [`ops`] holds one-point crossover and the uniform, shrink, node-replacement and
+//! ephemeral mutations, [`run`] (or [`GpRun`] for step-by-step control and checkpoints)
+//! is the elitist generational loop: tournament of 3, crossover 0.8, mutation chain
+//! 0.05/0.1/0.5/0.5, population 25, 3 elites.
+//!
+//! Architecture invariants:
+//! - Operators keep trees Cedrata-valid by construction: typed by level (root control
+//!   node, at most 3 levels, 1–3 children, level-3 nodes leaves), at most 4 actions and 4
+//!   conditions, parameters in their catalogue domains, `nmin <= nmax`. Nothing is
+//!   repaired, rejected or retried; the tests apply each operator 100 000 times and check
+//!   every result with [`shape::validate`] and with `bt_grammar::parse_and_check`.
+//! - Parameters are drawn from the catalogue's domains (`bt_grammar::catalogue`), never
+//!   from a list written here.
+//! - A run is a pure function of its configuration, its seed and the evaluator's answers:
+//!   all randomness comes from ChaCha8 streams seeded by the design seed, and evaluation
+//!   is one batch per generation, so thread count cannot change the result.
+//! - The budget (simulation runs) is never exceeded.
+
+mod budget;
+pub mod gen;
+pub mod ops;
+pub mod run;
+pub mod shape;
+
+pub use gen::TreeShape;
+pub use ops::MutationRates;
+pub use run::{
+    run, Control, GenerationReport, GpCheckpoint, GpConfig, GpError, GpResult, GpRun, SeedSchedule,
+};
+pub use shape::validate;
