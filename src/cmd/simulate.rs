@@ -1,15 +1,239 @@
-//! `btc simulate` (not implemented yet).
+//! `btc simulate`: run one tree on a mission over seeds N…N+K−1 and report the objectives.
+//!
+//! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), the file could
+//! not be read, a start placement failed or the trace could not be written; 2 usage error
+//! (unknown mission, noise model, profile or engine — the message lists the known ones —
+//! or a zero `--robots`, `--ticks` or `--runs`).
+
+use super::engine;
+use super::input;
+use bt_compiler::diagnostics::Format;
+use bt_runtime::Program;
+use std::io::Write;
+use std::time::Instant;
+use swarm_sim::{run_batch, run_traced, MissionKind, NoiseModel, RunConfig};
 
 /// Arguments of `btc simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` file to simulate (`-` for standard input).
+    file: String,
+    /// Mission: marker-aggregation, stop, foraging, aggregation-two-spots.
+    #[arg(long)]
+    mission: String,
+    /// First seed; runs use seeds N, N+1, …
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Number of runs (seeds).
+    #[arg(long, default_value_t = 1)]
+    runs: u64,
+    /// Noise model: design or pseudo-reality.
+    #[arg(long, default_value = "design")]
+    noise: String,
+    /// Semantics profile: paper or automode (the original code's quirks and objectives).
+    #[arg(long, default_value = "paper")]
+    profile: String,
+    /// Number of robots.
+    #[arg(long, default_value_t = 20)]
+    robots: usize,
+    /// Ticks per run (10 ticks per second).
+    #[arg(long, default_value_t = 2500)]
+    ticks: u32,
+    /// Tick engine: interp (reference) or jit.
+    #[arg(long, default_value = engine::DEFAULT)]
+    engine: String,
+    /// One JSON object per run, one per line, instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write the first run's trace (pose, wheels, signal, objective per robot per tick) as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    trace: Option<String>,
+}
+
+fn usage(msg: String) -> u8 {
+    eprintln!("error: {msg}");
+    super::USAGE
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc simulate` is not implemented yet");
-    super::USAGE
+    let Some(mission) = MissionKind::from_name(&args.mission) else {
+        return usage(format!(
+            "unknown mission `{}`; the missions are: {}",
+            args.mission,
+            MissionKind::NAMES.join(", ")
+        ));
+    };
+    let Some(noise) = NoiseModel::from_name(&args.noise) else {
+        return usage(format!(
+            "unknown noise model `{}`; the noise models are: {}",
+            args.noise,
+            NoiseModel::NAMES.join(", ")
+        ));
+    };
+    let profile = match input::profile(&args.profile) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    if args.robots == 0 || args.ticks == 0 || args.runs == 0 {
+        return usage("--robots, --ticks and --runs must be at least 1".to_string());
+    }
+    if args.robots > u16::MAX as usize {
+        return usage(format!("--robots must be at most {}", u16::MAX));
+    }
+    let Some(last_seed) = args.seed.checked_add(args.runs - 1) else {
+        return usage("--seed + --runs overflows".to_string());
+    };
+    let format = if args.json {
+        Format::Json
+    } else {
+        Format::Human
+    };
+    let loaded = match input::load_tree(&args.file, format) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let program = Program::new(&loaded.tree, profile);
+    let engine = match engine::select(&args.engine, &program) {
+        Ok(e) => e,
+        Err(msg) => return usage(msg),
+    };
+    let cfg = RunConfig {
+        mission,
+        noise,
+        profile,
+        seed: args.seed,
+        robots: args.robots,
+        ticks: args.ticks,
+        arena_scale: 1.0,
+    };
+    let seeds: Vec<u64> = (args.seed..=last_seed).collect();
+    let start = Instant::now();
+    if let Some(path) = &args.trace {
+        match run_traced(&program, engine.tick_engine(), &cfg) {
+            Ok((_, trace)) => {
+                let written = std::fs::File::create(path).and_then(|f| {
+                    let mut w = std::io::BufWriter::new(f);
+                    trace.write_csv(&mut w)?;
+                    w.flush()
+                });
+                if let Err(e) = written {
+                    eprintln!("error: cannot write trace `{path}`: {e}");
+                    return super::REJECTED;
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return super::REJECTED;
+            }
+        }
+    }
+    let results = run_batch(&program, engine.tick_engine(), &cfg, &seeds);
+    let wall = start.elapsed();
+    let mut objectives = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(r) => objectives.push((r.seed, r.objective)),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return super::REJECTED;
+            }
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        for &(seed, objective) in &objectives {
+            let line = serde_json::json!({
+                "file": loaded.name,
+                "mission": mission.name(),
+                "seed": seed,
+                "noise": noise.name,
+                "profile": profile.name,
+                "engine": engine.name(),
+                "robots": args.robots,
+                "ticks": args.ticks,
+                "objective": objective,
+            });
+            let _ = writeln!(out, "{line}");
+        }
+        return super::OK;
+    }
+    let _ = writeln!(
+        out,
+        "{} on {} ({} noise, {} profile, {} engine, {} robots, {} ticks)",
+        loaded.name,
+        mission.name(),
+        noise.name,
+        profile.name,
+        engine.name(),
+        args.robots,
+        args.ticks
+    );
+    let _ = writeln!(out, "{:>10}  {:>12}", "seed", "objective");
+    for &(seed, objective) in &objectives {
+        let _ = writeln!(out, "{seed:>10}  {objective:>12.1}");
+    }
+    let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
+    let s = summary(&v);
+    let _ = writeln!(
+        out,
+        "runs {}  mean {:.1}  median {:.1}  sd {:.1}  min {:.1}  max {:.1}  wall {:.3} s",
+        v.len(),
+        s.mean,
+        s.median,
+        s.sd,
+        s.min,
+        s.max,
+        wall.as_secs_f64()
+    );
+    super::OK
+}
+
+struct Summary {
+    mean: f64,
+    median: f64,
+    sd: f64,
+    min: f64,
+    max: f64,
+}
+
+/// Mean, median, sample standard deviation (0 for one run), min and max.
+fn summary(v: &[f64]) -> Summary {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let sd = if v.len() > 1 {
+        (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let mid = s.len() / 2;
+    let median = if s.len() % 2 == 0 {
+        0.5 * (s[mid - 1] + s[mid])
+    } else {
+        s[mid]
+    };
+    Summary {
+        mean,
+        median,
+        sd,
+        min: s[0],
+        max: s[s.len() - 1],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_known_values() {
+        let s = summary(&[4.0, 1.0, 3.0, 2.0]);
+        assert_eq!(s.mean, 2.5);
+        assert_eq!(s.median, 2.5);
+        assert!((s.sd - 1.290_994_448_735_805_6).abs() < 1e-12);
+        assert_eq!((s.min, s.max), (1.0, 4.0));
+        let s = summary(&[7.0]);
+        assert_eq!((s.mean, s.median, s.sd), (7.0, 7.0, 0.0));
+    }
 }
