@@ -242,10 +242,31 @@ impl<'a> Reader<'a> {
                     .with_note("a file holds one tree, e.g. `selector { exploration(tau = 50) }`"),
             ));
         }
+        let bodiless = Lexer {
+            src: self.src,
+            pos: first.span.end,
+        }
+        .next()
+        .tok != Tok::LBrace;
         self.node()?;
         let t = self.bump();
+        match (first.tok, t.tok) {
+            (_, Tok::Eof) => Ok(()),
+            // `selector stop }`: a control keyword read as a bodiless leaf.
+            (Tok::Keyword(kind), Tok::Ident | Tok::Keyword(_) | Tok::RBrace) if bodiless => {
+                Err(Box::new(
+                    self.expected(t, &format!("`{{` after `{kind}`"))
+                        .with_secondary(first.span, format!("`{kind}` needs a body"))
+                        .with_note(format!("write `{kind} {{ child child … }}`")),
+                ))
+            }
+            _ => self.after_tree(t),
+        }
+    }
+
+    /// The error for a token after a complete tree.
+    fn after_tree(&self, t: Token) -> Res<()> {
         match t.tok {
-            Tok::Eof => Ok(()),
             Tok::RBrace => Err(Box::new(
                 Problem::error("syntax-error", t.span, "unmatched `}`")
                     .with_label("no `{` is open here")
@@ -493,6 +514,51 @@ mod tests {
             ("selector { stop } }", "unmatched `}`", 18),
             ("selector { # }", "expected a child node or `}`", 11),
             ("sequence* stop", "expected `{`", 10),
+            ("selector stop }", "expected `{` after `selector`", 9),
+            (
+                "selector exploration(tau = 1) }",
+                "expected `{` after `selector`",
+                9,
+            ),
+            ("selector { stop() ( }", "expected a child node or `}`", 18),
+            (
+                "selector { exploration(tau == 5) }",
+                "expected a value after `tau =`",
+                28,
+            ),
+            (
+                "selector { exploration(tau = 5 5) }",
+                "expected `,` or `)`",
+                31,
+            ),
+            (
+                "selector { exploration(tau = 1.2.3) }",
+                "expected `,` or `)`",
+                32,
+            ),
+            (
+                "selector { exploration(tau: 5) }",
+                "expected `=` after `tau`",
+                26,
+            ),
+            (
+                "selector { black_floor(beta = 0,5) }",
+                "expected a parameter name",
+                32,
+            ),
+            (
+                "selector* { stop } selector { stop }",
+                "expected end of file",
+                19,
+            ),
+            ("selector { stop }\nexploration", "expected end of file", 18),
+            ("selector [ stop ]", "expected end of file", 9),
+            (
+                "selector { exploration(tau = -) }",
+                "`-` is not a number",
+                29,
+            ),
+            ("selector { \u{feff}stop }", "byte order mark", 11),
             ("", "holds no tree", 0),
             ("// only a comment\n", "holds no tree", 18),
             ("selector { st\0op }", "found a NUL byte", 13),
