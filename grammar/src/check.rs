@@ -106,7 +106,8 @@ impl Checker {
             );
             ok = false;
         }
-        if children.is_empty() {
+        // A too-deep node is wrong whatever its children: one error, not two.
+        if ok && children.is_empty() {
             self.problems.push(
                 Problem::error(
                     "no-children",
@@ -118,7 +119,7 @@ impl Checker {
             );
             ok = false;
         }
-        if let Some(extra) = children.get(MAX_CHILDREN) {
+        if let Some(extra) = children.get(MAX_CHILDREN).filter(|_| level < MAX_LEVELS) {
             self.problems.push(
                 Problem::error(
                     "too-many-children",
@@ -515,6 +516,29 @@ mod tests {
             codes("selector { sequence { stop stop stop } sequence { stop stop } }"),
             vec!["too-many-actions"]
         );
+    }
+
+    #[test]
+    fn a_too_deep_node_gets_one_error() {
+        assert_eq!(
+            codes("sequence { sequence { sequence { } } }"),
+            vec!["too-deep"]
+        );
+        assert_eq!(
+            codes("sequence { sequence { sequence { stop stop stop stop } } }"),
+            vec!["too-deep"]
+        );
+        // Parameters below it are still checked.
+        assert_eq!(
+            codes("sequence { sequence { sequence { exploration(tau = 0) } } }"),
+            vec!["too-deep", "out-of-domain"]
+        );
+    }
+
+    #[test]
+    fn leaf_spans_end_at_the_leaf() {
+        let t = parse_and_check("selector { stop // c\n  exploration }").unwrap();
+        assert_eq!(t.root.children()[0].span, Span::new(11, 15));
     }
 
     #[test]
