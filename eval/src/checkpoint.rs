@@ -198,6 +198,13 @@ impl Checkpoint {
         ))
     }
 
+    /// The log of an unfinished run checkpointed in `dir`, if there is one: starting a
+    /// fresh run there would throw its work away.
+    pub fn unfinished(dir: &Path) -> Option<DesignLog> {
+        let text = fs::read_to_string(dir.join(LOG)).ok()?;
+        DesignLog::from_json(&text).ok().filter(|l| !l.finished)
+    }
+
     pub fn dir(&self) -> &Path {
         &self.dir
     }

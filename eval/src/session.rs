@@ -74,6 +74,15 @@ impl<E: Evaluator> DesignSession<E> {
             }
             (None, false) => (None, Vec::new(), 0),
             (Some(dir), false) => {
+                if let Some(old) = Checkpoint::unfinished(dir) {
+                    return Err(SessionError::Io(format!(
+                        "{} holds an unfinished run ({} iterations, {} simulation runs); \
+                         continue it with --resume, or remove the directory to start afresh",
+                        dir.display(),
+                        old.iterations.len(),
+                        old.simulations_run
+                    )));
+                }
                 let cp = Checkpoint::create(dir, &settings).map_err(|e| {
                     SessionError::Io(format!("cannot create checkpoint {}: {e}", dir.display()))
                 })?;
@@ -306,6 +315,8 @@ mod tests {
             DesignSession::start(FnEvaluator(objective), |t| t.clone(), cfg(false)).unwrap();
         toy_method(&first, Some(3));
         drop(first);
+        // A fresh start would throw the work away: refused.
+        assert!(DesignSession::start(FnEvaluator(objective), |t| t.clone(), cfg(false)).is_err());
         // …and resumed: the replay is free of simulations until iteration 3.
         let calls = std::sync::atomic::AtomicU64::new(0);
         let counted = FnEvaluator(|t: &Tree, s| {
