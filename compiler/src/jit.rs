@@ -153,12 +153,15 @@ impl TickEngine for JitEngine {
 }
 
 /// Whether two programs run identically (the same flattened tree under the same profile).
+///
+/// Programs are only built by `Program::new`, which lays the nodes out in pre-order with
+/// each control node's child count: equal op lists (kinds, child counts, child-table
+/// offsets) therefore mean equal child tables, which are not compared.
 fn same_program(a: &Program, b: &Program) -> bool {
-    a.ops() == b.ops()
+    a.memory_slots() == b.memory_slots()
+        && a.ops() == b.ops()
         && a.leaves() == b.leaves()
-        && a.memory_slots() == b.memory_slots()
         && a.profile() == b.profile()
-        && (0..a.ops().len() as u32).all(|i| a.children(i) == b.children(i))
 }
 
 /// The host ISA, built once per process (it is immutable and shared by every compile).
@@ -228,13 +231,17 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
             .declare_function(name, Linkage::Import, s)
             .map_err(|e| JitError::Codegen(e.to_string()))
     };
-    let imports = [
-        declare(&mut module, "btc_action_tick", &leaf_sig)?,
-        declare(&mut module, "btc_condition_tick", &leaf_sig)?,
-        declare(&mut module, "btc_ground_reading", &ground_sig)?,
-        declare(&mut module, "btc_bernoulli", &bernoulli_sig)?,
-        declare(&mut module, "btc_receiving", &receiving_sig)?,
+    let sigs = [
+        &leaf_sig,
+        &leaf_sig,
+        &ground_sig,
+        &bernoulli_sig,
+        &receiving_sig,
     ];
+    let mut imports = Vec::with_capacity(IMPORT_NAMES.len());
+    for (name, s) in IMPORT_NAMES.iter().zip(sigs) {
+        imports.push(declare(&mut module, name, s)?);
+    }
     let tick_id = module
         .declare_function("btc_tick_root", Linkage::Local, &tick_sig)
         .map_err(|e| JitError::Codegen(e.to_string()))?;
@@ -249,7 +256,10 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
         b.append_block_params_for_function_params(entry);
         b.switch_to_block(entry);
         let params = b.block_params(entry).to_vec();
-        let refs = imports.map(|id| module.declare_func_in_func(id, b.func));
+        let refs: Vec<FuncRef> = imports
+            .iter()
+            .map(|&id| module.declare_func_in_func(id, b.func))
+            .collect();
         let mut t = FunctionTranslator {
             b,
             program,
@@ -270,7 +280,11 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
         t.b.seal_all_blocks();
         t.b.finalize(module.target_config());
     }
-    let clif = ctx.func.display().to_string();
+    let mut clif = String::from("; btc tick function: fn(robot, program, memory) -> status\n");
+    for (i, name) in IMPORT_NAMES.iter().enumerate() {
+        clif.push_str(&format!("; fn{i} = {name}\n"));
+    }
+    clif.push_str(&ctx.func.display().to_string());
     module
         .define_function(tick_id, &mut ctx)
         .map_err(|e| JitError::Codegen(format!("{e:?}")))?;
@@ -294,6 +308,16 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
         compile_time: start.elapsed(),
     })
 }
+
+/// The ABI functions the compiled code calls, in the order of [`Abi`]'s fields (they are
+/// `fn0`… in the IR).
+const IMPORT_NAMES: [&str; 5] = [
+    "btc_action_tick",
+    "btc_condition_tick",
+    "btc_ground_reading",
+    "btc_bernoulli",
+    "btc_receiving",
+];
 
 /// The runtime functions the compiled code calls.
 struct Abi {

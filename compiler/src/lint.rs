@@ -27,11 +27,11 @@ use bt_runtime::Profile;
 
 /// Lint codes, for `--help` and tests.
 pub const CODES: [&str; 5] = [
+    "robot-never-moves",
     "dead-node",
     "constant-condition",
     "condition-outcome-irrelevant",
     "memory-unused",
-    "robot-never-moves",
 ];
 
 /// The findings of one checked tree, in source order. `src` is the text the tree was

@@ -1,15 +1,80 @@
-//! `btc compile` (not implemented yet).
+//! `btc compile FILE`: check, prune and JIT-compile a tree with cranelift, and report the
+//! compile time and the machine-code size; `--emit clif` prints the Cranelift IR.
+//!
+//! The report goes to stdout (to stderr with `--emit clif`, whose IR goes to stdout). Exit
+//! codes: 0, 1 for an invalid tree or a compile error, 2 on usage errors.
+
+use bt_compiler::diagnostics::Format;
+use bt_compiler::{jit, prune};
+use bt_runtime::Program;
 
 /// Arguments of `btc compile`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` file to compile (`-` reads standard input).
+    #[arg(value_name = "FILE")]
+    file: String,
+    /// `clif`: print the Cranelift IR of the tick function on stdout.
+    #[arg(long, value_enum, value_name = "WHAT")]
+    emit: Option<Emit>,
+    /// The semantics to compile for: `paper` or `automode`.
+    #[arg(long, default_value = "paper", value_parser = ["paper", "automode"])]
+    profile: String,
+    /// Compile the tree as written, without removing never-ticked nodes first.
+    #[arg(long)]
+    no_prune: bool,
+}
+
+/// What `--emit` prints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Emit {
+    Clif,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc compile` is not implemented yet");
-    super::USAGE
+    let profile = match super::input::profile(&args.profile) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let loaded = match super::input::load_tree(&args.file, Format::Human) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let nodes = loaded.tree.root.size();
+    let tree = if args.no_prune {
+        loaded.tree.clone()
+    } else {
+        match prune::prune(&loaded.tree, &profile) {
+            Ok(p) => p.tree,
+            Err(e) => {
+                eprintln!("error: `{}`: {e}", loaded.name);
+                return super::REJECTED;
+            }
+        }
+    };
+    let program = Program::new(&tree, profile);
+    let engine = match jit::compile(&program) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: `{}`: {e}", loaded.name);
+            return super::REJECTED;
+        }
+    };
+    let report = format!(
+        "{}: {} node{} ({} after pruning), {} bytes of machine code, compiled in {:.1} µs ({} profile)",
+        loaded.name,
+        nodes,
+        if nodes == 1 { "" } else { "s" },
+        tree.root.size(),
+        engine.code_size(),
+        engine.compile_time().as_secs_f64() * 1e6,
+        profile.name
+    );
+    if args.emit == Some(Emit::Clif) {
+        print!("{}", engine.clif());
+        eprintln!("{report}");
+    } else {
+        println!("{report}");
+    }
+    super::OK
 }

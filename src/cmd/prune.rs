@@ -1,15 +1,62 @@
-//! `btc prune` (not implemented yet).
+//! `btc prune FILE`: the canonical tree with its never-ticked nodes removed (and
+//! single-child control nodes unwrapped where that cannot change behaviour). The pruned
+//! tree gives the same run as the original for every seed; `prune` is idempotent.
+//!
+//! The tree goes to stdout (or `-o FILE`), a one-line summary to stderr. Exit codes: 0, 1
+//! for an invalid tree (diagnostics printed) or when nothing would remain, 2 on usage
+//! errors.
+
+use bt_compiler::diagnostics::Format;
+use bt_compiler::prune::prune;
 
 /// Arguments of `btc prune`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Remaining arguments.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The `.bt` file to prune (`-` reads standard input).
+    #[arg(value_name = "FILE")]
+    file: String,
+    /// Where to write the pruned tree (`-` is standard output).
+    #[arg(short, long, default_value = "-", value_name = "FILE")]
+    output: String,
+    /// The semantics to prune under: `paper` or `automode` (the automode `selector*`
+    /// reaches different children, so a tree pruned for one profile is only guaranteed to
+    /// behave the same under that profile).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "automode"])]
+    profile: String,
+    /// Print nothing on stderr when the tree is pruned.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 pub fn run(args: Args) -> u8 {
-    let _ = args.rest;
-    eprintln!("error: `btc prune` is not implemented yet");
-    super::USAGE
+    let profile = match super::input::profile(&args.profile) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let loaded = match super::input::load_tree(&args.file, Format::Human) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let pruned = match prune(&loaded.tree, &profile) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: `{}`: {e}", loaded.name);
+            return super::REJECTED;
+        }
+    };
+    if let Err(code) = super::input::write_output(&args.output, &bt_grammar::print(&pruned.tree)) {
+        return code;
+    }
+    if !args.quiet {
+        eprintln!(
+            "{}: removed {} never-ticked node{}, unwrapped {} single-child control node{} ({} profile)",
+            loaded.name,
+            pruned.removed,
+            if pruned.removed == 1 { "" } else { "s" },
+            pruned.unwrapped,
+            if pruned.unwrapped == 1 { "" } else { "s" },
+            profile.name
+        );
+    }
+    super::OK
 }
