@@ -78,6 +78,16 @@ const IRACE: &[&str] = &[
     "--seed",
     "3",
 ];
+const GP: &[&str] = &[
+    "--method",
+    "gp",
+    "--budget",
+    "300",
+    "--seeds-per-evaluation",
+    "2",
+    "--seed",
+    "6",
+];
 const GE: &[&str] = &[
     "--method",
     "ge",
@@ -116,6 +126,16 @@ fn same_whatever_threads(method: &[&str], tag: &str) {
 #[test]
 fn irace_same_seed_same_tree_with_1_and_2_threads() {
     same_whatever_threads(IRACE, "irace-threads");
+}
+
+#[test]
+fn gp_same_seed_same_tree_with_1_and_2_threads() {
+    same_whatever_threads(GP, "gp-threads");
+}
+
+#[test]
+fn gp_resume_after_kill_equals_uninterrupted() {
+    resume_after_hook(GP, "gp-resume", "2");
 }
 
 #[test]
@@ -219,6 +239,14 @@ fn resume_with_other_settings_is_refused() {
     let d = temp_dir("mismatch");
     let first = design(&d, IRACE, "x", &[("BTC_DESIGN_KILL_AFTER_ITERATIONS", "1")]);
     assert_eq!(first.status.code(), Some(137), "{}", text(&first));
+    // Starting afresh over an unfinished run's checkpoint would lose its work: refused.
+    let again = design(&d, IRACE, "x", &[]);
+    assert_eq!(again.status.code(), Some(2), "{}", text(&again));
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("--resume"),
+        "{}",
+        text(&again)
+    );
     let mut other: Vec<&str> = IRACE.to_vec();
     let last = other.len() - 1;
     other[last] = "4"; // another seed
@@ -325,6 +353,18 @@ fn usage_errors_exit_2_with_a_message() {
                 "0",
             ],
             "--budget",
+        ),
+        (
+            vec![
+                "design",
+                "--method",
+                "ge",
+                "--mission",
+                "stop",
+                "--engine",
+                "warp",
+            ],
+            "unknown engine",
         ),
     ] {
         let o = btc(&d, &args, &[]);

@@ -12,7 +12,7 @@ use bt_eval::checkpoint::write_atomic;
 use bt_eval::session::{DesignSession, SessionConfig};
 use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator, ParEvaluator};
 use bt_grammar::Tree;
-use bt_runtime::{Interpreter, Profile, Program};
+use bt_runtime::{Profile, Program};
 use std::path::{Path, PathBuf};
 use swarm_sim::{MissionKind, NoiseModel, RunConfig};
 
@@ -67,6 +67,9 @@ pub struct Args {
     /// Robots per swarm (default: 20).
     #[arg(long)]
     robots: Option<u32>,
+    /// Tick engine: interp (the reference) or jit; every engine gives the same bits.
+    #[arg(long, default_value = super::engine::DEFAULT)]
+    engine: String,
     /// GP and GE: mission seeds averaged per fitness evaluation (default 10, as Cedrata-GE).
     #[arg(long)]
     seeds_per_evaluation: Option<usize>,
@@ -200,6 +203,19 @@ impl Design {
             }
             base.robots = r as usize;
         }
+        let probe = Program::new(
+            &Tree::new(bt_grammar::Node::control(
+                bt_grammar::ControlKind::Sequence,
+                vec![bt_grammar::Node::leaf(bt_grammar::Leaf::with_defaults(
+                    bt_grammar::ModuleId::Stop,
+                ))],
+            )),
+            profile,
+        );
+        if let Err(e) = super::engine::select(&args.engine, &probe) {
+            eprintln!("error: {e}");
+            return Err(super::USAGE);
+        }
         // Placement depends on the seed only; a swarm that cannot be placed at all is a
         // usage error, found before the design starts.
         if let Err(e) = swarm_sim::place(&base.with_seed(1)) {
@@ -258,10 +274,15 @@ impl Design {
         let profile = self.profile;
         // The simulator behind the Evaluator: one run per (tree, seed), rayon over the batch.
         // A run that cannot be made (placement) scores the worst objective.
+        let engine_name = args.engine.clone();
         let simulator = ParEvaluator(move |tree: &Tree, seed: u64| {
             let program = Program::new(tree, profile);
-            swarm_sim::run(&program, &Interpreter, &base.with_seed(seed))
-                .map_or(f64::NEG_INFINITY, |r| r.objective)
+            // The engine name was checked before the design started.
+            match super::engine::select(&engine_name, &program) {
+                Ok(engine) => swarm_sim::run(&program, engine.tick_engine(), &base.with_seed(seed))
+                    .map_or(f64::NEG_INFINITY, |r| r.objective),
+                Err(_) => f64::NEG_INFINITY,
+            }
         });
         let config = SessionConfig {
             settings: self.settings.clone(),
@@ -279,11 +300,7 @@ impl Design {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: {e}");
-                return if args.resume {
-                    super::USAGE
-                } else {
-                    super::REJECTED
-                };
+                return super::USAGE;
             }
         };
         if args.resume && !args.quiet {
@@ -581,11 +598,47 @@ mod methods {
         })
     }
 
-    /// Cedrata-GP (`bt-gp`).
+    /// Cedrata-GP (`bt-gp`). The budget is kept by the session, as for GE.
     pub fn gp<E: Evaluator>(
-        _session: &DesignSession<E>,
-        _seeds_per_evaluation: Option<usize>,
+        session: &DesignSession<E>,
+        seeds_per_evaluation: Option<usize>,
     ) -> Result<Best, String> {
-        Err("--method gp is not available yet: the bt-gp library has not landed".into())
+        let settings = session.settings();
+        let mut cfg = bt_gp::GpConfig {
+            budget: u64::MAX / 4,
+            ..Default::default()
+        };
+        if let Some(k) = seeds_per_evaluation {
+            cfg.seeds_per_evaluation = k;
+        }
+        let seeds = cfg.seeds_per_evaluation as u64;
+        let population = cfg.population as u64;
+        let mut error = None;
+        let result = bt_gp::run(&cfg, session.evaluator(), settings.seed, |rep| {
+            let elites = vec![Elite {
+                tree: rep.best_tree.clone(),
+                mean: rep.best_fitness,
+                instances: seeds,
+            }];
+            match session.record_iteration(population, elites) {
+                Ok(entry) => {
+                    kill_hook(entry.index);
+                    bt_gp::Control::Continue
+                }
+                Err(e) => {
+                    error = Some(format!("cannot write the checkpoint: {e}"));
+                    bt_gp::Control::Stop
+                }
+            }
+        });
+        if let Some(e) = error {
+            return Err(e);
+        }
+        let r = result.map_err(|e| format!("GP: {e}"))?;
+        Ok(Best {
+            tree: r.best,
+            mean: r.best_fitness,
+            instances: seeds,
+        })
     }
 }
