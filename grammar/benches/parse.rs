@@ -11,27 +11,40 @@ use std::time::{Duration, Instant};
 
 const MB: usize = 1 << 20;
 
-/// Runs `f` `n` times; the minimum and median wall time.
-fn time(n: usize, mut f: impl FnMut()) -> (Duration, Duration) {
-    let mut v: Vec<Duration> = (0..n)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed()
-        })
-        .collect();
-    v.sort();
-    (v[0], v[n / 2])
+/// On-CPU time of this thread (Linux `schedstat`), so that figures taken on a busy machine
+/// still mean something; `None` elsewhere.
+fn cpu_time() -> Option<Duration> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+/// Runs `f` `n` times; the minimum and median wall time and the median on-CPU time.
+fn time(n: usize, mut f: impl FnMut()) -> (Duration, Duration, Option<Duration>) {
+    let mut wall = Vec::with_capacity(n);
+    let mut cpu = Vec::with_capacity(n);
+    for _ in 0..n {
+        let (t, c) = (Instant::now(), cpu_time());
+        f();
+        wall.push(t.elapsed());
+        if let (Some(a), Some(b)) = (c, cpu_time()) {
+            cpu.push(b.saturating_sub(a));
+        }
+    }
+    wall.sort();
+    cpu.sort();
+    (wall[0], wall[n / 2], cpu.get(n / 2).copied())
 }
 
 fn report(name: &str, bytes: usize, n: usize, f: impl FnMut()) {
-    let (min, median) = time(n, f);
-    let mbs = bytes as f64 / MB as f64 / median.as_secs_f64();
+    let (min, median, cpu) = time(n, f);
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
     println!(
-        "{name:<44} {:>8.1} KB  min {:>9.3} ms  median {:>9.3} ms  {mbs:>7.1} MB/s",
+        "{name:<40} {:>7.1} KB  wall min {:>8.2} ms  median {:>8.2} ms  cpu median {:>8.2} ms",
         bytes as f64 / 1024.0,
-        min.as_secs_f64() * 1e3,
-        median.as_secs_f64() * 1e3
+        ms(min),
+        ms(median),
+        cpu.map_or(f64::NAN, ms),
     );
 }
 
@@ -88,6 +101,10 @@ fn main() {
     report("  of which parse only (1 MB)", invalid.len(), 11, || {
         let _ = bt_grammar::parse(&invalid);
     });
+    let syntax = bt_grammar::parse(&invalid).expect("parses");
+    report("  of which check only (1 MB)", invalid.len(), 11, || {
+        let _ = bt_grammar::check(&syntax);
+    });
 
     // 2 MB, twice as many errors: the time must double, not quadruple.
     let mut invalid2 = String::from("selector {\n");
@@ -121,15 +138,16 @@ fn main() {
         .map(|_| bt_grammar::print_one_line(&random_tree(&mut rng)))
         .collect();
     let total: usize = texts.iter().map(String::len).sum();
-    let (_, median) = time(11, || {
+    let (_, median, cpu) = time(11, || {
         for t in &texts {
             let _ = bt_grammar::parse_and_check(t);
         }
     });
     println!(
-        "{:<44} {:>8.1} B    {:>9.2} µs per tree",
+        "{:<40} {:>7.1} B   wall median {:>6.2} µs per tree, cpu median {:>6.2} µs per tree",
         "1000 random trees, one line each",
         total as f64 / 1000.0,
-        median.as_secs_f64() * 1e6 / 1000.0
+        median.as_secs_f64() * 1e6 / 1000.0,
+        cpu.map_or(f64::NAN, |c| c.as_secs_f64() * 1e6 / 1000.0)
     );
 }
