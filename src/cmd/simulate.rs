@@ -48,6 +48,9 @@ pub struct Args {
     /// Write the first run's trace (pose, wheels, signal, objective per robot per tick) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     trace: Option<String>,
+    /// Write a self-contained HTML replay of the first run (open it in a browser).
+    #[arg(long, value_name = "FILE.html")]
+    replay: Option<String>,
 }
 
 fn usage(msg: String) -> u8 {
@@ -108,17 +111,32 @@ pub fn run(args: Args) -> u8 {
     };
     let seeds: Vec<u64> = (args.seed..=last_seed).collect();
     let start = Instant::now();
-    if let Some(path) = &args.trace {
+    if args.trace.is_some() || args.replay.is_some() {
         match run_traced(&program, engine.tick_engine(), &cfg) {
             Ok((_, trace)) => {
-                let written = std::fs::File::create(path).and_then(|f| {
-                    let mut w = std::io::BufWriter::new(f);
-                    trace.write_csv(&mut w)?;
-                    w.flush()
-                });
-                if let Err(e) = written {
-                    eprintln!("error: cannot write trace `{path}`: {e}");
-                    return super::REJECTED;
+                if let Some(path) = &args.replay {
+                    let title = format!("{} — {} seed {}", loaded.name, mission.name(), cfg.seed);
+                    let scene = bt_viz::replay::Scene {
+                        title: &title,
+                        mission: mission.mission(),
+                        arena: cfg.arena(),
+                        robot_radius: swarm_sim::arena::ROBOT_RADIUS,
+                    };
+                    if let Err(e) = std::fs::write(path, bt_viz::replay::html(&scene, &trace)) {
+                        eprintln!("error: cannot write replay `{path}`: {e}");
+                        return super::REJECTED;
+                    }
+                }
+                if let Some(path) = &args.trace {
+                    let written = std::fs::File::create(path).and_then(|f| {
+                        let mut w = std::io::BufWriter::new(f);
+                        trace.write_csv(&mut w)?;
+                        w.flush()
+                    });
+                    if let Err(e) = written {
+                        eprintln!("error: cannot write trace `{path}`: {e}");
+                        return super::REJECTED;
+                    }
                 }
             }
             Err(e) => {
