@@ -422,6 +422,44 @@ mod tests {
     }
 
     #[test]
+    fn random_batches_never_exceed_the_budget() {
+        use rand::{Rng, SeedableRng};
+        let trees: Vec<Tree> = (1..=6)
+            .map(|t| tree(&format!("sequence {{ exploration(tau = {t}) }}")))
+            .collect();
+        for seed in 0..50 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let budget = rng.random_range(0..60);
+            let (calls, ev) = counting();
+            let cache = CachedEvaluator::new(ev).with_budget(budget);
+            for _ in 0..30 {
+                let n = rng.random_range(0..12);
+                let jobs: Vec<Job> = (0..n)
+                    .map(|_| Job {
+                        tree: &trees[rng.random_range(0..trees.len())],
+                        seed: rng.random_range(0..4),
+                    })
+                    .collect();
+                let before = cache.stats().simulations_run;
+                match cache.try_evaluate(&jobs) {
+                    Ok(r) => assert_eq!(r.len(), jobs.len()),
+                    Err(e) => {
+                        assert!(e.needed > e.remaining);
+                        assert_eq!(cache.stats().simulations_run, before, "refused but charged");
+                    }
+                }
+                let s = cache.stats();
+                assert!(
+                    s.simulations_run <= budget,
+                    "{} > {budget}",
+                    s.simulations_run
+                );
+                assert_eq!(calls.load(Ordering::SeqCst), s.simulations_run);
+            }
+        }
+    }
+
+    #[test]
     fn preloaded_entries_are_charged_once_and_not_simulated() {
         let (calls, ev) = counting();
         let t = tree("sequence { stop }");

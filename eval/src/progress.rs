@@ -87,8 +87,7 @@ impl Progress {
         m
     }
 
-    /// Prints a line above the bar (or to stderr when hidden is not wanted: callers print
-    /// their own summaries).
+    /// Prints a line above the bar without garbling it (nothing when the bar is hidden).
     pub fn println(&self, line: &str) {
         self.bar.println(line);
     }
