@@ -142,6 +142,7 @@ canvas{background:#fff;border:1px solid #ccc}
 #controls{margin-top:8px;display:flex;gap:8px;align-items:center}
 #scrub{width:420px}
 .mono{font-family:ui-monospace,monospace}
+.key{max-width:320px}
 .key span{display:inline-block;width:12px;height:12px;border-radius:6px;margin:0 4px 0 10px;vertical-align:middle}
 </style></head>
 <body data-tick="0" data-painted="0" data-error="">
@@ -189,7 +190,7 @@ function draw(f){
  for(let i=0;i<N;i++){
   const o=6*(f*N+i), x=P.getInt16(o,true)/1000, y=P.getInt16(o+2,true)/1000, h=P.getUint8(o+4)/256*2*Math.PI, s=P.getUint8(o+5);
   g.beginPath();g.arc(X(x),Y(y),S.radius*sc,0,2*Math.PI);g.fillStyle=SIG[s]||"#000";g.fill();g.strokeStyle="#111";g.lineWidth=1;g.stroke();
-  g.beginPath();g.moveTo(X(x),Y(y));g.lineTo(X(x+S.radius*Math.cos(h)),Y(y+S.radius*Math.sin(h)));g.strokeStyle="#fff";g.lineWidth=2;g.stroke();
+  g.beginPath();g.moveTo(X(x),Y(y));g.lineTo(X(x+S.radius*Math.cos(h)),Y(y+S.radius*Math.sin(h)));g.strokeStyle=s?"#fff":"#111";g.lineWidth=2;g.stroke();
  }
  plot(f);
  document.getElementById("tick").textContent=f;
