@@ -92,9 +92,9 @@ fn ten_megabyte_file() {
 }
 
 #[test]
-fn three_megabyte_file_of_leaves_is_checked() {
+fn megabyte_file_of_leaves_is_checked() {
     // Under the limit, a huge invalid tree: a bounded number of structural errors.
-    let src = format!("selector {{ {} }}", "stop ".repeat(600_000));
+    let src = format!("selector {{ {} }}", "stop ".repeat(300_000));
     let (code, codes, _) = check_file("leaves.bt", src.as_bytes());
     assert_eq!(code, Some(1));
     assert_eq!(codes, ["too-many-children", "too-many-actions"]);

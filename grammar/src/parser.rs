@@ -22,10 +22,11 @@ pub struct BtParser;
 /// for the checker to explain deeper trees while keeping pest's recursion shallow.
 pub const MAX_NESTING: usize = 64;
 
-/// Largest text the parser reads (4 MiB). A Cedrata tree prints in under 1 kB; the limit
-/// keeps a mistaken argument (a log, a binary) from costing seconds and megabytes of
-/// diagnostics, while leaving room for heavily commented files.
-pub const MAX_SOURCE_LEN: usize = 4 << 20;
+/// Largest text the parser reads (2 MiB). A Cedrata tree prints in under 1 kB; the limit
+/// keeps a mistaken argument (a log, a binary) from costing seconds and hundreds of
+/// megabytes (pest's token queue takes about 100 bytes per input byte in the worst case,
+/// a leaf with a million parameters), while leaving room for heavily commented files.
+pub const MAX_SOURCE_LEN: usize = 2 << 20;
 
 /// Parses a `.bt` text with the permissive rule `file`.
 pub fn parse(src: &str) -> Result<SyntaxTree, Problem> {
