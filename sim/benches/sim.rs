@@ -1,1 +1,96 @@
-fn main() {}
+//! Simulator benchmark (`cargo bench -p swarm-sim`): robot-ticks per second on one core, the
+//! wall time of one 2500-tick 20-robot MARKER AGGREGATION run, runs per second on all
+//! cores, the share of time per phase, and scaling at constant density (20, 100, 1000
+//! robots in arenas scaled by √(n/20), so the robots per m² stay those of the paper).
+
+use bt_runtime::{Interpreter, Profile, Program};
+use std::time::{Duration, Instant};
+use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, TreeController};
+
+/// The marker-aggregation reference design (examples/marker-aggregation.bt).
+const TREE: &str = "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } \
+    sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }";
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn main() {
+    let tree = bt_grammar::parse_and_check(TREE).expect("reference tree");
+    let program = Program::new(&tree, Profile::paper());
+    let cfg = RunConfig::new(MissionKind::MarkerAggregation, 1);
+
+    // One run, single-threaded: median of 15.
+    let _ = run(&program, &Interpreter, &cfg);
+    let times: Vec<Duration> = (1..=15)
+        .map(|s| {
+            let t = Instant::now();
+            let r = run(&program, &Interpreter, &cfg.with_seed(s)).expect("run");
+            std::hint::black_box(r);
+            t.elapsed()
+        })
+        .collect();
+    let one = median(times);
+    let robot_ticks = (cfg.robots as f64) * cfg.ticks as f64;
+    println!(
+        "one run (20 robots, 2500 ticks, marker-aggregation, 1 thread): {:.2} ms (median of 15)",
+        one.as_secs_f64() * 1e3
+    );
+    println!(
+        "robot-ticks per second, 1 thread: {:.2} M",
+        robot_ticks / one.as_secs_f64() / 1e6
+    );
+
+    // Phase shares.
+    let mut acc = swarm_sim::PhaseTimes::default();
+    for s in 1..=5 {
+        let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
+        let (_, t) = simulate_timed(&cfg.with_seed(s), &mut c).expect("run");
+        acc.sense += t.sense;
+        acc.control += t.control;
+        acc.physics += t.physics;
+        acc.score += t.score;
+    }
+    let total = (acc.sense + acc.control + acc.physics + acc.score).as_secs_f64();
+    println!(
+        "phase shares: sense {:.0} %, control {:.0} %, physics {:.0} %, score {:.0} %",
+        100.0 * acc.sense.as_secs_f64() / total,
+        100.0 * acc.control.as_secs_f64() / total,
+        100.0 * acc.physics.as_secs_f64() / total,
+        100.0 * acc.score.as_secs_f64() / total
+    );
+
+    // All cores.
+    let threads = rayon::current_num_threads();
+    let seeds: Vec<u64> = (1..=(8 * threads as u64)).collect();
+    let t = Instant::now();
+    let r = run_batch(&program, &Interpreter, &cfg, &seeds);
+    let el = t.elapsed().as_secs_f64();
+    assert!(r.iter().all(|r| r.is_ok()));
+    println!(
+        "runs per second on {threads} threads: {:.1}",
+        seeds.len() as f64 / el
+    );
+
+    // Constant density.
+    println!("constant density (500 ticks, arena apothem × √(n/20)):");
+    for n in [20usize, 100, 1000] {
+        let mut c = cfg;
+        c.robots = n;
+        c.ticks = 500;
+        c.arena_scale = (n as f64 / 20.0).sqrt();
+        let mut ctl = TreeController::new(&program, &Interpreter, 1, n);
+        let t = Instant::now();
+        let (_, ph) = simulate_timed(&c, &mut ctl).expect("placement at constant density");
+        let el = t.elapsed().as_secs_f64();
+        let rt = (n * c.ticks as usize) as f64;
+        println!(
+            "  {n:>5} robots: {:>8.1} ns per robot-tick (sense {:.1}, control {:.1}, physics {:.1})",
+            el / rt * 1e9,
+            ph.sense.as_secs_f64() / rt * 1e9,
+            ph.control.as_secs_f64() / rt * 1e9,
+            ph.physics.as_secs_f64() / rt * 1e9
+        );
+    }
+}

@@ -38,10 +38,11 @@ fn main() {
     let mission = MissionKind::from_name(&a[2]).expect("mission");
     let profile = Profile::from_name(&a[3]).expect("profile");
     let runs: u64 = a[4].parse().unwrap();
+    let first: u64 = a.get(5).map_or(1, |s| s.parse().unwrap());
     let program = Program::new(&tree, profile);
     let mut sum = 0.0;
     let mut m = Motion::default();
-    for s in 1..=runs {
+    for s in first..first + runs {
         let mut cfg = RunConfig::new(mission, s);
         cfg.profile = profile;
         let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
