@@ -85,3 +85,57 @@ fn encoded_arguments_are_an_automode_command_line() {
         );
     }
 }
+
+/// R irace 3.5 (Debian `r-cran-irace`) tunes Cedrata trees through the committed target
+/// runner and the emitted parameter file. Slow (a process pair per experiment), so ignored
+/// by default: `cargo test --test design_irace -- --ignored`.
+#[test]
+#[ignore]
+fn r_irace_drives_btc() {
+    let irace_bin = PathBuf::from("/usr/lib/R/site-library/irace/bin/irace");
+    if !irace_bin.exists() {
+        eprintln!("R irace is not installed; nothing to check");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("btc-r-irace-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    for f in ["target-runner", "instances.txt"] {
+        std::fs::copy(root().join("examples/irace").join(f), dir.join(f)).expect("copy");
+    }
+    std::fs::write(
+        dir.join("parameters.txt"),
+        bt_eval::cedrata::space().to_irace_file(),
+    )
+    .expect("write");
+    std::fs::write(
+        dir.join("scenario.txt"),
+        "parameterFile = \"./parameters.txt\"\ntrainInstancesFile = \"./instances.txt\"\n\
+         targetRunner = \"./target-runner\"\nmaxExperiments = 200\nnbIterations = 2\n\
+         digits = 4\nseed = 1\n",
+    )
+    .expect("write");
+    let out = Command::new(&irace_bin)
+        .args(["--scenario", "scenario.txt"])
+        .current_dir(&dir)
+        .env("BTC", env!("CARGO_BIN_EXE_btc"))
+        .env("BTC_SIMULATE_ARGS", "--ticks 60 --robots 4")
+        .output()
+        .expect("run R irace");
+    let log = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{log}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The first elite's command line decodes into a tree.
+    let marker = "# Best configurations as commandlines";
+    let line = log
+        .lines()
+        .skip_while(|l| !l.starts_with(marker))
+        .nth(1)
+        .expect("R irace printed its elites");
+    let args: Vec<&str> = line.split_whitespace().skip(1).collect();
+    bt_eval::cedrata::decode_args(&args).expect("the elite decodes");
+    let _ = std::fs::remove_dir_all(&dir);
+}
