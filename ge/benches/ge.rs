@@ -16,6 +16,21 @@ use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use std::time::Instant;
 
+/// On-CPU time of this thread (Linux `schedstat`), so that figures stay meaningful on a
+/// machine shared with other jobs; falls back to wall time elsewhere.
+fn cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Seconds this thread spent on a CPU since `c0` (wall time when schedstat is missing).
+fn cpu_secs(c0: Option<u64>, t: &Instant) -> f64 {
+    match (c0, cpu_ns()) {
+        (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
+        _ => t.elapsed().as_secs_f64(),
+    }
+}
+
 fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
     v.sort_by(f64::total_cmp);
     (v[v.len() / 2], v[0], v[v.len() - 1])
@@ -33,6 +48,11 @@ fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: Option<f64>) {
 }
 
 fn main() {
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "rates per second of on-CPU time of the bench thread; load average {}",
+        load.trim()
+    );
     let g = Grammar::cedrata().expect("bt.pest compiles");
     let mut rng = ChaCha8Rng::seed_from_u64(43);
     let genomes: Vec<Vec<u32>> = (0..100_000)
@@ -46,7 +66,8 @@ fn main() {
     // Acceptance: each genome maps to strictly-derivable, checked text, or to a reason.
     let (mut valid, mut used_sum) = (0usize, 0usize);
     let mut reasons = std::collections::BTreeMap::<String, usize>::new();
-    for genome in &genomes {
+    let map_only = std::env::var_os("GE_BENCH_MAP_ONLY").is_some();
+    for genome in genomes.iter().filter(|_| !map_only) {
         match g.map(genome, MapLimits::default(), &mut s) {
             Ok(m) => {
                 valid += 1;
@@ -70,6 +91,7 @@ fn main() {
 
     let mut rates = Vec::new();
     for _ in 0..5 {
+        let c0 = cpu_ns();
         let t = Instant::now();
         let mut ok = 0usize;
         for genome in &genomes {
@@ -80,10 +102,36 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push(genomes.len() as f64 / t.elapsed().as_secs_f64());
+        rates.push(genomes.len() as f64 / cpu_secs(c0, &t));
     }
     report(
         "genotype→phenotype, random genomes U[100,300]",
+        "maps",
+        rates,
+        Some(43_490.0),
+    );
+    // The same on 1000 genomes mapped 100 times each: a population-sized working set that
+    // stays in cache (the 100 000 genomes above are 80 MB, so each mapping starts with a
+    // cache miss on its genome).
+    let mut rates = Vec::new();
+    for _ in 0..5 {
+        let c0 = cpu_ns();
+        let t = Instant::now();
+        let mut ok = 0usize;
+        for _ in 0..100 {
+            for genome in &genomes[..1000] {
+                if g.map(black_box(genome), MapLimits::default(), &mut s)
+                    .is_ok()
+                {
+                    ok += s.text.len();
+                }
+            }
+        }
+        black_box(ok);
+        rates.push(100_000.0 / cpu_secs(c0, &t));
+    }
+    report(
+        "genotype→phenotype, 1000 genomes in cache ×100",
         "maps",
         rates,
         Some(43_490.0),
@@ -94,6 +142,7 @@ fn main() {
 
     let mut rates = Vec::new();
     for _ in 0..3 {
+        let c0 = cpu_ns();
         let t = Instant::now();
         let mut ok = 0usize;
         for genome in &genomes[..20_000] {
@@ -104,7 +153,7 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push(20_000.0 / t.elapsed().as_secs_f64());
+        rates.push(20_000.0 / cpu_secs(c0, &t));
     }
     report(
         "genotype→checked tree (map + pest parse + check)",
@@ -115,13 +164,14 @@ fn main() {
 
     let mut rates = Vec::new();
     for _ in 0..3 {
+        let c0 = cpu_ns();
         let t = Instant::now();
         let mut n = 0usize;
         for _ in 0..20_000 {
             n += bt_ge::ops::uniform_tree(&g, &mut rng, 1000, 90).len();
         }
         black_box(n);
-        rates.push(20_000.0 / t.elapsed().as_secs_f64());
+        rates.push(20_000.0 / cpu_secs(c0, &t));
     }
     report("uniform_tree initialisation", "inds", rates, Some(3_445.0));
 
@@ -136,10 +186,11 @@ fn main() {
     let mut rates = Vec::new();
     let mut last = None;
     for seed in 0..3 {
+        let c0 = cpu_ns();
         let t = Instant::now();
         let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
         let children = 100.0 * r.generations as f64;
-        rates.push(children / t.elapsed().as_secs_f64());
+        rates.push(children / cpu_secs(c0, &t));
         last = Some(r);
     }
     report(

@@ -91,6 +91,10 @@ impl NtHot {
     }
 }
 
+/// Bytes of a terminal the mapper copies at once, and symbols of a production.
+pub(crate) const CHUNK: usize = 48;
+pub(crate) const PCHUNK: usize = 16;
+
 /// Symbol encoding in the table: non-terminal ids are below `TERM`.
 pub(crate) const TERM: u32 = 1 << 30;
 pub(crate) const SEP: u32 = 1 << 31;
@@ -110,7 +114,15 @@ pub struct Grammar {
     /// Terminal `t` is `pool[terms[t].0..terms[t].1]`.
     pub(crate) terms: Vec<(u32, u32)>,
     pub(crate) pool: String,
-    pub(crate) term_strs: Vec<Box<str>>,
+    /// Terminal `t` as written (index `2t`) and with the separator before it (`2t + 1`),
+    /// padded to [`CHUNK`] bytes so that the mapper copies a fixed size (no `memcpy`
+    /// call); longer ones are in `term_long`.
+    pub(crate) term_chunks: Vec<[u8; CHUNK]>,
+    pub(crate) term_lens: Vec<u32>,
+    pub(crate) term_long: Vec<Box<[u8]>>,
+    /// Production `p`'s reversed symbols padded to [`PCHUNK`], and its length.
+    pub(crate) prod_chunks: Vec<[u32; PCHUNK]>,
+    pub(crate) prod_lens: Vec<u32>,
     pub(crate) sep: String,
     pub(crate) start: u32,
     pub(crate) limits: Vec<CountLimit>,
@@ -238,7 +250,11 @@ impl Grammar {
             syms_rev: Vec::new(),
             terms: Vec::new(),
             pool: String::new(),
-            term_strs: Vec::new(),
+            term_chunks: Vec::new(),
+            term_lens: Vec::new(),
+            term_long: Vec::new(),
+            prod_chunks: Vec::new(),
+            prod_lens: Vec::new(),
             sep,
             start: start_id,
             limits: limits.to_vec(),
@@ -275,11 +291,29 @@ impl Grammar {
         }
         g.display = choices;
         g.compute_min_steps()?;
-        g.term_strs = g
-            .terms
-            .iter()
-            .map(|&(a, b)| Box::from(&g.pool[a as usize..b as usize]))
-            .collect();
+        for &(a, b) in &g.terms {
+            let plain = g.pool.as_bytes()[a as usize..b as usize].to_vec();
+            let mut spaced = g.sep.as_bytes().to_vec();
+            spaced.extend_from_slice(&plain);
+            for bytes in [plain, spaced] {
+                let mut chunk = [0u8; CHUNK];
+                if bytes.len() <= CHUNK {
+                    chunk[..bytes.len()].copy_from_slice(&bytes);
+                }
+                g.term_chunks.push(chunk);
+                g.term_lens.push(bytes.len() as u32);
+                g.term_long.push(bytes.into_boxed_slice());
+            }
+        }
+        for p in 0..g.prod_start.len() - 1 {
+            let syms = g.prod_syms(p);
+            let mut chunk = [0u32; PCHUNK];
+            if syms.len() <= PCHUNK {
+                chunk[..syms.len()].copy_from_slice(syms);
+            }
+            g.prod_lens.push(syms.len() as u32);
+            g.prod_chunks.push(chunk);
+        }
         g.hot = g
             .nts
             .iter()

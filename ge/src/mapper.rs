@@ -7,7 +7,7 @@
 //! at most 4 actions and 4 conditions) are checked as the rules are expanded, so an
 //! over-full tree is reported at once instead of being derived to the end.
 
-use crate::grammar::{Grammar, SEP, TERM};
+use crate::grammar::{Grammar, CHUNK, PCHUNK, SEP, TERM};
 use serde::Serialize;
 
 /// Most count limits a grammar may carry.
@@ -98,6 +98,8 @@ impl Grammar {
     }
 
     /// The mapping loop without depth tracking; `depth` is reported as the grammar's bound.
+    /// Terminals and productions are copied as fixed-size chunks and the length fixed
+    /// after, which the compiler turns into a few vector moves instead of `memcpy` calls.
     fn map_shallow(
         &self,
         genome: &[u32],
@@ -105,19 +107,18 @@ impl Grammar {
         scratch: &mut Scratch,
         depth_bound: usize,
     ) -> Result<Mapped, Invalid> {
-        let Scratch { stack, text, .. } = scratch;
-        stack.clear();
-        text.clear();
         let n = genome.len();
         let readable = n.saturating_mul(limits.max_wraps.saturating_add(1));
-        let mut stack32: Vec<u32> = std::mem::take(&mut scratch.stack32);
-        stack32.clear();
-        stack32.push(self.start);
+        let mut stack: Vec<u32> = std::mem::take(&mut scratch.stack32);
+        let mut bytes: Vec<u8> = std::mem::take(&mut scratch.text).into_bytes();
+        stack.clear();
+        bytes.clear();
+        stack.push(self.start);
         let mut used = 0usize;
         let mut counts = [0usize; MAX_LIMITS];
         let mut pending = false;
         let result = loop {
-            let Some(sym) = stack32.pop() else {
+            let Some(sym) = stack.pop() else {
                 break Ok(Mapped {
                     used_codons: used,
                     depth: depth_bound,
@@ -145,19 +146,33 @@ impl Grammar {
                 };
                 used += 1;
                 let p = (nt.first_prod + nt.choice(codon)) as usize;
-                let (a, b) = (self.prod_start[p] as usize, self.prod_start[p + 1] as usize);
-                stack32.extend_from_slice(&self.syms_rev[a..b]);
+                let len = self.prod_lens[p] as usize;
+                if len <= PCHUNK {
+                    let old = stack.len();
+                    stack.extend_from_slice(&self.prod_chunks[p]);
+                    stack.truncate(old + len);
+                } else {
+                    stack.extend_from_slice(self.prod_syms(p));
+                }
             } else if sym & SEP != 0 {
                 pending = true;
             } else {
-                if pending && !text.is_empty() {
-                    text.push_str(&self.sep);
-                }
+                let t = ((sym & !TERM) as usize) * 2 + (pending && !bytes.is_empty()) as usize;
                 pending = false;
-                text.push_str(&self.term_strs[(sym & !TERM) as usize]);
+                let len = self.term_lens[t] as usize;
+                if len <= CHUNK {
+                    let old = bytes.len();
+                    bytes.extend_from_slice(&self.term_chunks[t]);
+                    bytes.truncate(old + len);
+                } else {
+                    bytes.extend_from_slice(&self.term_long[t]);
+                }
             }
         };
-        scratch.stack32 = stack32;
+        scratch.stack32 = stack;
+        // Terminals are whole UTF-8 strings, so the concatenation is too; the check is
+        // cheap and keeps this free of `unsafe`.
+        scratch.text = String::from_utf8(bytes).unwrap_or_default();
         result
     }
 
@@ -186,11 +201,12 @@ impl Grammar {
                 continue;
             }
             if sym & TERM != 0 {
-                if pending && !text.is_empty() {
-                    text.push_str(&self.sep);
-                }
+                let t = ((sym & !TERM) as usize) * 2 + (pending && !text.is_empty()) as usize;
                 pending = false;
-                text.push_str(&self.term_strs[(sym & !TERM) as usize]);
+                match std::str::from_utf8(&self.term_long[t]) {
+                    Ok(s) => text.push_str(s),
+                    Err(_) => return Err(Invalid::Rejected("non-UTF-8 terminal".into())),
+                }
                 continue;
             }
             let depth = e >> 32;

@@ -1,1 +1,170 @@
-fn main() {}
+//! Cedrata-GP throughput, next to DEAP's figures on the same kind of machine
+//! (reference/ge-gp-spec.md §4): `cargo bench -p bt-gp`.
+//!
+//! - 100 000 applications of each operator on a drifting population, every result checked
+//!   with `shape::validate` and with the real parser + checker on its printed text;
+//! - operator rates (DEAP on initial trees: cxOnePoint 104 185 pairs/s, mutUniform
+//!   80 516, mutNodeReplacement 405 423, mutEphemeral 480 234, mutShrink 235 775,
+//!   genHalfAndHalf 51 888);
+//! - whole generations, Cedrata-GP settings, population 25, 2000 generations, trivial
+//!   fitness = length of the printed tree (DEAP: 14 726 offspring/s).
+
+use bt_eval::FnEvaluator;
+use bt_gp::gen::half_and_half;
+use bt_gp::ops;
+use bt_gp::{run, validate, Control, GpConfig, TreeShape};
+use bt_grammar::Tree;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::Instant;
+
+const SHAPE: TreeShape = TreeShape { p_subtree: 0.5 };
+
+/// On-CPU time of this thread (Linux `schedstat`), so that figures stay meaningful on a
+/// machine shared with other jobs; falls back to wall time elsewhere.
+fn cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Seconds this thread spent on a CPU since `c0` (wall time when schedstat is missing).
+fn cpu_secs(c0: Option<u64>, t: &Instant) -> f64 {
+    match (c0, cpu_ns()) {
+        (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
+        _ => t.elapsed().as_secs_f64(),
+    }
+}
+
+fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: f64) {
+    let (m, lo, hi) = median(rates);
+    println!(
+        "{what:<52} {m:>11.0} {unit}/s [{lo:.0}–{hi:.0}]   DEAP {baseline:>7.0}   ×{:.0}",
+        m / baseline
+    );
+}
+
+type Op = fn(&mut ChaCha8Rng, &mut Tree, &mut Tree) -> bool;
+
+fn main() {
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "rates per second of on-CPU time of the bench thread; load average {}",
+        load.trim()
+    );
+    let ops: [(&str, Op, f64); 5] = [
+        ("one-point crossover (pairs)", ops::crossover, 104_185.0),
+        (
+            "uniform mutation",
+            |r, a, _| ops::uniform(r, a, SHAPE),
+            80_516.0,
+        ),
+        ("shrink mutation", |r, a, _| ops::shrink(r, a), 235_775.0),
+        (
+            "node-replacement mutation",
+            |r, a, _| ops::node_replacement(r, a),
+            405_423.0,
+        ),
+        (
+            "ephemeral mutation",
+            |r, a, _| ops::ephemeral(r, a),
+            480_234.0,
+        ),
+    ];
+
+    let gen_only = std::env::var_os("GP_BENCH_GEN_ONLY").is_some();
+    // Acceptance: 100 000 applications of each operator leave every tree valid.
+    for (name, op, _) in ops.iter().filter(|_| !gen_only) {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut pop: Vec<Tree> = (0..50).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+        let mut changed = 0;
+        for i in 0..100_000 {
+            let x = rng.random_range(0..50);
+            let y = (x + 1 + rng.random_range(0..49)) % 50;
+            let (mut a, mut b) = (pop[x].clone(), pop[y].clone());
+            changed += op(&mut rng, &mut a, &mut b) as usize;
+            for t in [&a, &b] {
+                validate(t).expect("operator keeps the tree valid");
+                let back = bt_grammar::parse_and_check(&bt_grammar::print(t))
+                    .expect("checker accepts the printed tree");
+                assert!(back.same(t));
+            }
+            pop[x] = a;
+            pop[y] = b;
+            if i % 5 == 0 {
+                pop[rng.random_range(0..50)] = half_and_half(&mut rng, SHAPE);
+            }
+        }
+        println!("{name:<30} 100000 applications: all valid (shape + parse + check), {changed} changed a tree");
+    }
+
+    // Operator rates on initial trees, as DEAP's figures.
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let init: Vec<Tree> = (0..1000).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+    let mut rates = Vec::new();
+    for _ in 0..3 {
+        let c0 = cpu_ns();
+        let t = Instant::now();
+        let mut n = 0;
+        for _ in 0..200_000 {
+            n += half_and_half(&mut rng, SHAPE).root.size();
+        }
+        black_box(n);
+        rates.push(200_000.0 / cpu_secs(c0, &t));
+    }
+    report("half-and-half initialisation", "trees", rates, 51_888.0);
+    for (name, op, base) in ops.iter().filter(|_| !gen_only) {
+        let mut rates = Vec::new();
+        for _ in 0..3 {
+            let c0 = cpu_ns();
+            let t = Instant::now();
+            for i in 0..200_000 {
+                let mut a = init[i % 1000].clone();
+                let mut b = init[(i * 7 + 3) % 1000].clone();
+                black_box(op(&mut rng, &mut a, &mut b));
+                black_box((&a, &b));
+            }
+            rates.push(200_000.0 / cpu_secs(c0, &t));
+        }
+        report(&format!("{name} (with 2 clones)"), "ops", rates, *base);
+    }
+
+    // Whole generations with a trivial fitness.
+    let ev = FnEvaluator(|t: &Tree, _seed: u64| bt_grammar::print_one_line(t).len() as f64);
+    let cfg = GpConfig {
+        seeds_per_evaluation: 1,
+        budget: u64::MAX / 2,
+        max_generations: Some(2000),
+        ..GpConfig::default()
+    };
+    let mut rates = Vec::new();
+    let mut last = None;
+    for seed in 0..3 {
+        let c0 = cpu_ns();
+        let t = Instant::now();
+        let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
+        rates.push(22.0 * r.generations as f64 / cpu_secs(c0, &t));
+        last = Some(r);
+    }
+    report(
+        "GP generations, pop 25, 2000 gens, fitness = text length",
+        "offspring",
+        rates,
+        14_726.0,
+    );
+    if let Some(r) = last {
+        let g = r.log.last().expect("log");
+        let unchanged: usize = r.log.iter().map(|g| g.unchanged).sum();
+        println!(
+            "  after 2000 generations: mean size {:.1} nodes, best fitness {}, unchanged offspring {:.1} %",
+            g.mean_size,
+            r.best_fitness,
+            100.0 * unchanged as f64 / (22.0 * r.generations as f64)
+        );
+    }
+}
