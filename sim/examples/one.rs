@@ -1,5 +1,6 @@
 //! Diagnostics for one tree on one mission: `one 'TREE' mission profile runs`; prints the
 //! mean objective and motion statistics (share of robot-ticks with |Δx|,|Δy| < 5 mm).
+#![allow(clippy::needless_range_loop)]
 use bt_runtime::{Actuators, Interpreter, Profile, Program};
 use swarm_sim::{simulate, MissionKind, Observer, RunConfig, TreeController, World};
 

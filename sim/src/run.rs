@@ -400,3 +400,93 @@ impl Trace {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::{MarkerAggregation, Stop};
+
+    #[test]
+    fn placements_are_valid_and_in_the_start_region() {
+        for mission in [MissionKind::MarkerAggregation, MissionKind::Stop] {
+            for seed in 0..200 {
+                let cfg = RunConfig::new(mission, seed);
+                let poses = place(&cfg).expect("20 robots fit");
+                let w = World::new(cfg.arena(), cfg.noise, seed, &poses);
+                assert!(w.valid(), "{mission:?} seed {seed}");
+                for &(x, y, t) in &poses {
+                    assert!((0.0..std::f64::consts::TAU).contains(&t));
+                    match mission {
+                        MissionKind::Stop => {
+                            assert!((-0.8..=0.8).contains(&x) && (-1.0..=-0.5).contains(&y))
+                        }
+                        _ => assert!(x * x + y * y <= MarkerAggregation::START_RADIUS.powi(2)),
+                    }
+                }
+            }
+        }
+        let _ = Stop::SPOT;
+    }
+
+    #[test]
+    fn placement_failure_is_an_error_not_a_panic() {
+        let mut cfg = RunConfig::new(MissionKind::Stop, 1);
+        cfg.robots = 400; // the 1.6 × 0.5 m rectangle holds far fewer e-pucks
+        assert!(matches!(place(&cfg), Err(SimError::Placement { .. })));
+        cfg.robots = 20;
+        cfg.arena_scale = -1.0;
+        assert!(matches!(place(&cfg), Err(SimError::Config(_))));
+    }
+
+    /// Random wheel speeds, reproducible: a controller that stresses the contacts.
+    struct Wild(rand_chacha::ChaCha8Rng);
+    impl Controller for Wild {
+        fn control(&mut self, _: usize, _: u32, _: &RawSensors) -> Actuators {
+            Actuators {
+                left_cm_s: self.0.random_range(-16.0..16.0),
+                right_cm_s: self.0.random_range(-16.0..16.0),
+                signal: self.0.random_range(0..7),
+            }
+        }
+    }
+
+    struct Check(u32);
+    impl Observer for Check {
+        fn tick(&mut self, t: u32, w: &World, _: &[Actuators], _: f64) {
+            assert!(w.valid(), "overlap or robot outside the arena at tick {t}");
+            self.0 += 1;
+        }
+    }
+
+    #[test]
+    fn no_overlap_with_random_wheels_and_crowds() {
+        for seed in 0..6 {
+            let mut cfg = RunConfig::new(MissionKind::Stop, seed);
+            cfg.ticks = 400;
+            cfg.robots = 60; // crowded start rectangle
+            cfg.noise = NoiseModel::pseudo_reality();
+            let mut c = Wild(stream(seed, Purpose::Control, 99));
+            let mut check = Check(0);
+            simulate(&cfg, &mut c, &mut check).expect("placement");
+            assert_eq!(check.0, 400);
+        }
+    }
+
+    #[test]
+    fn same_seed_same_bits_different_seed_different_run() {
+        let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, 3);
+        cfg.ticks = 300;
+        let go = |cfg: &RunConfig| {
+            let mut c = Wild(stream(cfg.seed, Purpose::Control, 0));
+            let mut t = Trace::default();
+            simulate(cfg, &mut c, &mut t).unwrap();
+            t.rows
+        };
+        let a = go(&cfg);
+        let b = go(&cfg);
+        assert_eq!(a, b);
+        let c = go(&cfg.with_seed(4));
+        assert_ne!(a, c);
+        assert_eq!(a.len(), 301 * 20);
+    }
+}

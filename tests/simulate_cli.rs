@@ -1,0 +1,211 @@
+//! End-to-end tests of `btc simulate` as a process.
+
+use std::process::Command;
+
+fn btc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_btc"))
+}
+
+fn json_runs(threads: &str) -> String {
+    let out = btc()
+        .env("RAYON_NUM_THREADS", threads)
+        .args([
+            "simulate",
+            "examples/marker-aggregation.bt",
+            "--mission",
+            "marker-aggregation",
+            "--seed",
+            "3",
+            "--runs",
+            "6",
+            "--ticks",
+            "800",
+            "--json",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("btc runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+#[test]
+fn same_bits_with_one_and_two_threads() {
+    let one = json_runs("1");
+    let two = json_runs("2");
+    assert_eq!(one, two);
+    let lines: Vec<serde_json::Value> = one
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("JSON line"))
+        .collect();
+    assert_eq!(lines.len(), 6);
+    for (i, l) in lines.iter().enumerate() {
+        assert_eq!(l["seed"], 3 + i as u64);
+        assert_eq!(l["mission"], "marker-aggregation");
+        assert_eq!(l["noise"], "design");
+        assert_eq!(l["profile"], "paper");
+        assert_eq!(l["engine"], "interp");
+        assert_eq!(l["file"], "examples/marker-aggregation.bt");
+        assert!(l["objective"].as_f64().expect("number") >= 0.0);
+    }
+}
+
+#[test]
+fn table_and_summary() {
+    let out = btc()
+        .args([
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--runs",
+            "3",
+            "--ticks",
+            "300",
+        ])
+        .args(["--noise", "pseudo-reality", "--profile", "automode"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("btc runs");
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("pseudo-reality noise, automode profile"),
+        "{text}"
+    );
+    for word in ["mean", "median", "sd", "min", "max", "wall"] {
+        assert!(text.contains(word), "missing {word}: {text}");
+    }
+    assert_eq!(
+        text.lines()
+            .filter(|l| l.trim_start().starts_with(char::is_numeric))
+            .count(),
+        3
+    );
+}
+
+#[test]
+fn trace_has_every_robot_every_tick() {
+    let dir = std::env::temp_dir().join(format!("btc-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("t.csv");
+    let out = btc()
+        .args([
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--ticks",
+            "50",
+            "--robots",
+            "7",
+        ])
+        .arg("--trace")
+        .arg(&path)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("btc runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(&path).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("tick,robot,x,y,heading,left_cm_s,right_cm_s,signal,objective")
+    );
+    assert_eq!(lines.count(), 51 * 7);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn errors_and_exit_codes() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let out = btc()
+        .args(["simulate", "examples/stop.bt", "--mission", "nowhere"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("marker-aggregation") && err.contains("stop"),
+        "{err}"
+    );
+
+    let out = btc()
+        .args([
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--engine",
+            "jit",
+        ])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    // Until the JIT is wired in, asking for it is a usage error that says so.
+    if out.status.code() == Some(2) {
+        assert!(String::from_utf8_lossy(&out.stderr).contains("not available"));
+    } else {
+        assert!(out.status.success());
+    }
+
+    let out = btc()
+        .args(["simulate", "-", "--mission", "stop"])
+        .current_dir(dir)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .and_then(|mut c| {
+            use std::io::Write;
+            c.stdin
+                .take()
+                .unwrap()
+                .write_all(b"selector { exploration(tau = 1000) }")?;
+            c.wait_with_output()
+        })
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!String::from_utf8_lossy(&out.stderr).is_empty());
+
+    let out = btc()
+        .args([
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--robots",
+            "0",
+        ])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+
+    let out = btc()
+        .args([
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--robots",
+            "500",
+        ])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "placement failure is reported, not a panic"
+    );
+}
