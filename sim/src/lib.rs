@@ -1,4 +1,113 @@
-//! swarm-sim
+//! `swarm-sim`: the world the behavior trees are measured in — the dodecagonal arena, 20
+//! e-pucks, their sensors and noise, the missions and their objectives, batch runs.
+//!
+//! # Public API
+//!
+//! ```ignore
+//! let tree = bt_grammar::parse_and_check(src)?;            // sim never parses text itself
+//! let program = bt_runtime::Program::new(&tree, Profile::automode());
+//! let mut cfg = RunConfig::new(MissionKind::from_name("stop").unwrap(), 7);
+//! cfg.profile = Profile::automode();                       // scoring profile = program's
+//! let r: RunResult = run(&program, &Interpreter, &cfg)?;   // one run
+//! let v = run_batch(&program, &Interpreter, &cfg, &seeds); // one tree × seeds (rayon)
+//! let g = run_grid(&programs, &Interpreter, &cfg, &seeds); // trees × seeds (rayon)
+//! let (r, trace) = run_traced(&program, &Interpreter, &cfg)?; // per tick, per robot
+//! ```
+//!
+//! [`RunConfig`] holds mission, [`NoiseModel`] (`design`, `pseudo-reality`), profile, seed,
+//! robots and ticks. [`Trace`] rows carry pose (x, y, heading), applied wheel speeds,
+//! emitted signal and the running objective; [`Trace::write_csv`] writes them. For viewers:
+//! [`Arena::wall_vertices`], [`Mission::floor_patches`] (coloured discs and half-planes),
+//! [`Mission::scoring_areas`], [`MissionKind::NAMES`]. [`simulate`] runs any
+//! [`Controller`] (scripted wheels in tests) under any [`Observer`].
+//!
+//! # The tick
+//!
+//! One tick is 100 ms. Its phases, each a function over the swarm's flat arrays
+//! ([`World`]), in the order of ARGoS's `CSpace::Update`:
+//! act (the wheels and signal decided in the previous control step take effect; wheel noise
+//! is drawn) → integrate → resolve collisions → sense → control → score. A robot therefore
+//! hears in tick t the signals its neighbours decided in tick t − 1, from the poses after
+//! tick t's motion, and the objective sees the poses after the motion. Tick 1 starts from
+//! rest, so the first motion happens in tick 2, as in ARGoS.
+//!
+//! # The model, its constants and their sources
+//!
+//! Sources: automode-code-spec §3 and §5 (argos3-epuck, ARGoS3 core, demiurge-epuck-dao,
+//! experiments-loop-functions) and the ARGoS dynamics2d sources named below.
+//! - **Arena**: 12 wall boxes 0.66 × 0.01 m with centres at apothem 1.231 m; the free space
+//!   is the dodecagon of the boxes' *inner faces*, apothem 1.226 m (the thickness matters:
+//!   5 mm). Robot centres stay within apothem 1.191 m ([`arena`]).
+//! - **Body**: disc r = 0.035 m, wheels 0.053 m apart, mass 0.4 kg.
+//! - **Proximity**: 8 rays from a ring of radius 0.036 m at 11.25° + 45°·i, length 0.05 m,
+//!   against robot discs and the wall faces; value 298.701·d² − 36.8961·d + 1.08212 for
+//!   d ≤ 0.05 m, clamped to [0, 1], then + U(−level, level), clamped. A ray that starts
+//!   inside a body or wall does not see it (chipmunk's segment query). Robots farther than
+//!   0.121 m and walls farther than 0.086 m are skipped before any ray is cast.
+//! - **Ground**: 3 points at (0.03, −0.009), (0.03, 0), (0.03, 0.009) m in the robot frame;
+//!   grey 127/255 = 0.498, black 0, white 1 (the floor is evaluated exactly, not rasterised
+//!   at 300 px/m: at most 3 mm of difference on a disc edge), + U(−level, level), clamped.
+//! - **Range and bearing**: centre distance < 0.7 m; the loss (Bernoulli, 0.85 or 0.90) is
+//!   drawn first, then the occlusion test: another robot's disc crossing the segment
+//!   between the centres blocks the message. Walls never block (the arena is convex and all
+//!   centres lie inside). Range = 100·d − 7 cm, bearing in the receiver's frame, no range
+//!   noise (the `.argos` attribute is misspelled). Packets are sorted by sender id.
+//! - **Wheels**: the controller's cm/s times (1 + N(0, level)) per wheel per tick.
+//!
+//! # Physics: kinematics, contacts, sub-steps
+//!
+//! As ARGoS dynamics2d (`dynamics2d_differentialsteering_control.cpp`,
+//! `dynamics2d_velocity_control.cpp`, `dynamics2d_epuck_model.cpp`): once per tick the
+//! target velocity is set to (l + r)/2 along the heading *at the start of the tick* (world
+//! frame) and the target turning rate to (r − l)/0.053; the tick is integrated in
+//! [`world::SUBSTEPS`] = 10 sub-steps of 10 ms. The body velocity follows the target with at
+//! most 1.5 N / 0.4 kg = 3.75 m/s² (the joint's force limit: a start from rest loses ≈ 2 mm);
+//! the turn follows at once (the torque limit allows 1500 rad/s²).
+//!
+//! Contacts are resolved by projection after each sub-step's move, up to
+//! [`world::CONTACT_PASSES`] = 20 Gauss–Seidel passes (stopping at the first clean pass):
+//! two overlapping robots each give way by half the overlap (equal masses, an inelastic
+//! contact, so a robot pushes a standing one at about half speed, as chipmunk does); a robot
+//! past a wall is moved back onto it. Coulomb friction acts in the first pass on the slip of
+//! the touching surfaces, centres' slide plus spin (ω × r), at most μ times the normal
+//! correction: μ = 0.7 × 0.7 between e-pucks, 0.7 × 0.1 against the walls (chipmunk
+//! multiplies the shapes' coefficients; static boxes have 0.1). Projections aim 10 µm beyond
+//! contact ([`world::SKIN`]) so residuals stay inside that skin. Velocities are then the
+//! sub-step's displacement over 10 ms. A guard undoes the sub-step for any robot still
+//! overlapping (the previous poses were valid, so it terminates) — in the calibration runs
+//! this fires for about one robot-sub-step in 10⁶.
+//!
+//! What differs from chipmunk: it solves joints, contacts and friction together at the
+//! velocity level and tolerates interpenetration below its collision slop; btc forbids any
+//! overlap. Scores depend on this only in jams (see the calibration note in the report).
+//!
+//! # Randomness
+//!
+//! One seed per run, split by SplitMix64 into independent ChaCha8 streams per purpose and
+//! robot ([`rng`]): placement (whole swarm), sensor noise (per robot), wheel noise (per
+//! robot), control (per robot, handed to `Robot::new`). Message loss is counter-based, a
+//! hash of (seed, tick, sender, receiver), so it does not depend on the order in which the
+//! neighbour grid visits pairs. Placement: for each robot in turn, the mission's start
+//! distribution and a uniform heading, rejected until the robot is fully inside the arena
+//! and overlaps no robot placed before it; 1000 tries, then [`SimError::Placement`].
+//!
+//! # Cost
+//!
+//! A uniform grid with cells of 0.75 m (≥ range + radius) finds all pairs within range in
+//! O(n) at constant density; per-tick work is proportional to what is needed (the loss
+//! draw before the occlusion test, distance bounds before rays, the guard only when the
+//! passes did not converge). See `benches/sim.rs`.
+//!
+//! # Architecture invariants
+//!
+//! - `sim` never parses text: it receives checked trees as `bt_runtime::Program`s.
+//! - `sim` is the truth, `runtime` the robot's view: robots see only `RawSensors`.
+//! - A run is a pure function of (tree, mission, noise, profile, seed, robots, ticks): no
+//!   clock, no global RNG, no dependence on the number of threads (batches collect results
+//!   in job order).
+//! - No overlap ever: after every sub-step, no two robots are closer than 2r − 10⁻⁹ m and
+//!   every robot lies fully inside the arena (within 10⁻⁹ m); the initial placement too.
+
 pub mod arena;
 pub mod grid;
 pub mod mission;
