@@ -366,6 +366,30 @@ fn usage_errors_exit_2_with_a_message() {
             ],
             "unknown engine",
         ),
+        (
+            vec![
+                "design",
+                "--method",
+                "gp",
+                "--mission",
+                "stop",
+                "--iterations",
+                "2",
+            ],
+            "--iterations",
+        ),
+        (
+            vec![
+                "design",
+                "--method",
+                "irace",
+                "--mission",
+                "stop",
+                "--seeds-per-evaluation",
+                "3",
+            ],
+            "--seeds-per-evaluation",
+        ),
     ] {
         let o = btc(&d, &args, &[]);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));

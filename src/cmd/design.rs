@@ -106,6 +106,20 @@ pub fn run(args: Args) -> u8 {
         }
         return emit_parameters(args.out.as_deref());
     }
+    if args.iterations.is_some() && method != "irace" {
+        eprintln!("error: --iterations goes with --method irace");
+        return super::USAGE;
+    }
+    if args.seeds_per_evaluation.is_some() && method == "irace" {
+        eprintln!(
+            "error: --seeds-per-evaluation goes with --method gp or ge (irace races over instances)"
+        );
+        return super::USAGE;
+    }
+    if args.seeds_per_evaluation == Some(0) || args.iterations == Some(0) {
+        eprintln!("error: --seeds-per-evaluation and --iterations must be at least 1");
+        return super::USAGE;
+    }
     match Design::from_args(&args, &method) {
         Ok(d) => d.run(&args),
         Err(code) => code,
