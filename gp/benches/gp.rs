@@ -134,37 +134,47 @@ fn main() {
         report(&format!("{name} (with 2 clones)"), "ops", rates, *base);
     }
 
-    // Whole generations with a trivial fitness.
-    let ev = FnEvaluator(|t: &Tree, _seed: u64| bt_grammar::print_one_line(t).len() as f64);
-    let cfg = GpConfig {
-        seeds_per_evaluation: 1,
-        budget: u64::MAX / 2,
-        max_generations: Some(2000),
-        ..GpConfig::default()
-    };
-    let mut rates = Vec::new();
-    let mut last = None;
-    for seed in 0..3 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
-        let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
-        rates.push(22.0 * r.generations as f64 / cpu_secs(c0, &t));
-        last = Some(r);
-    }
-    report(
-        "GP generations, pop 25, 2000 gens, fitness = text length",
-        "offspring",
-        rates,
-        14_726.0,
-    );
-    if let Some(r) = last {
-        let g = r.log.last().expect("log");
-        let unchanged: usize = r.log.iter().map(|g| g.unchanged).sum();
-        println!(
-            "  after 2000 generations: mean size {:.1} nodes, best fitness {}, unchanged offspring {:.1} %",
-            g.mean_size,
-            r.best_fitness,
-            100.0 * unchanged as f64 / (22.0 * r.generations as f64)
+    // Whole generations with a trivial fitness: the printed length, as DEAP's baseline
+    // (`len(str(tree))`, 52 % of DEAP's time), and the node count (cheapest).
+    type Fit = fn(&Tree, u64) -> f64;
+    let fits: [(&str, Fit); 2] = [
+        ("fitness = text length", |t, _| {
+            bt_grammar::print_one_line(t).len() as f64
+        }),
+        ("fitness = node count", |t, _| t.root.size() as f64),
+    ];
+    for (what, fit) in fits {
+        let ev = FnEvaluator(fit);
+        let cfg = GpConfig {
+            seeds_per_evaluation: 1,
+            budget: u64::MAX / 2,
+            max_generations: Some(2000),
+            ..GpConfig::default()
+        };
+        let mut rates = Vec::new();
+        let mut last = None;
+        for seed in 0..3 {
+            let c0 = cpu_ns();
+            let t = Instant::now();
+            let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
+            rates.push(22.0 * r.generations as f64 / cpu_secs(c0, &t));
+            last = Some(r);
+        }
+        report(
+            &format!("GP, pop 25, 2000 gens, {what}"),
+            "offspring",
+            rates,
+            14_726.0,
         );
+        if let Some(r) = last {
+            let g = r.log.last().expect("log");
+            let unchanged: usize = r.log.iter().map(|g| g.unchanged).sum();
+            println!(
+                "  after 2000 generations: mean size {:.1} nodes, best fitness {}, unchanged offspring {:.1} %",
+                g.mean_size,
+                r.best_fitness,
+                100.0 * unchanged as f64 / (22.0 * r.generations as f64)
+            );
+        }
     }
 }

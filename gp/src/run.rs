@@ -27,7 +27,7 @@ use bt_grammar::Tree;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 /// Cedrata-GP's parameters (paper Table 2) and the run's budget.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -210,20 +210,55 @@ impl GpConfig {
 #[derive(Clone, Debug)]
 struct Individual {
     tree: Tree,
-    /// Canonical one-line text: the identity of the tree for deduplication and logs.
-    text: String,
+    /// Structural hash, so that identical trees are found without printing them (the
+    /// canonical text is made only for the best tree, the memo and checkpoints).
+    hash: u64,
     fitness: f64,
 }
 
 impl Individual {
     fn new(tree: Tree) -> Individual {
-        let text = bt_grammar::print_one_line(&tree);
+        let hash = tree_hash(&tree.root, 0xcbf2_9ce4_8422_2325);
         Individual {
             tree,
-            text,
+            hash,
             fitness: f64::NAN,
         }
     }
+    fn text(&self) -> String {
+        bt_grammar::print_one_line(&self.tree)
+    }
+    fn same(&self, other: &Individual) -> bool {
+        self.hash == other.hash && self.tree.same(&other.tree)
+    }
+}
+
+/// FNV-1a over 64-bit words of the tree's structure and values (spans ignored, as in
+/// [`Tree::same`]); equal trees hash equal, and `same` settles collisions.
+fn tree_hash(n: &bt_grammar::Node, mut h: u64) -> u64 {
+    use bt_grammar::{NodeKind, Signal, Value};
+    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
+    match &n.kind {
+        NodeKind::Control { kind, children } => {
+            mix(0x100 + *kind as u64);
+            mix(children.len() as u64);
+            for c in children {
+                h = tree_hash(c, h);
+            }
+        }
+        NodeKind::Leaf(l) => {
+            mix(0x200 + l.module as u64);
+            for v in &l.args {
+                mix(match *v {
+                    Value::Int(i) => i as u64,
+                    Value::Real(r) => r.to_bits(),
+                    Value::Signal(Signal::Any) => 0x300,
+                    Value::Signal(Signal::One(k)) => 0x300 + k as u64,
+                });
+            }
+        }
+    }
+    h
 }
 
 /// A resumable snapshot of a run between generations.
@@ -269,6 +304,7 @@ pub struct GpRun {
     idle: usize,
     runs_used: u64,
     best: Option<Individual>,
+    best_text: String,
     fixed_seeds: Vec<u64>,
     memo: HashMap<String, f64>,
     log: Vec<GenerationReport>,
@@ -296,6 +332,7 @@ impl GpRun {
             idle: 0,
             runs_used: 0,
             best: None,
+            best_text: String::new(),
             fixed_seeds: Vec::new(),
             memo: HashMap::new(),
             log: Vec::new(),
@@ -344,7 +381,7 @@ impl GpRun {
         let best = self.best.as_ref().ok_or(GpError::NothingEvaluated)?;
         Ok(GpResult {
             best: best.tree.clone(),
-            best_text: best.text.clone(),
+            best_text: self.best_text.clone(),
             best_fitness: best.fitness,
             generations: self.generation,
             runs_used: self.runs_used,
@@ -374,13 +411,12 @@ impl GpRun {
     /// duplicates when there are fewer distinct ones.
     fn elites(&self) -> Vec<Individual> {
         let e = self.cfg.elites;
-        let mut seen = HashSet::new();
         let mut out: Vec<Individual> = Vec::with_capacity(e);
         for ind in &self.population {
             if out.len() == e {
                 break;
             }
-            if seen.insert(ind.text.as_str()) {
+            if !out.iter().any(|o| o.same(ind)) {
                 out.push(ind.clone());
             }
         }
@@ -411,12 +447,13 @@ impl GpRun {
         let shape = cfg.shape();
         let elites = self.elites();
         let n_off = cfg.population - cfg.elites;
-        let mut off: Vec<Individual> = Vec::with_capacity(n_off);
-        for _ in 0..n_off {
-            let w = self.tournament();
-            off.push(self.population[w].clone());
-        }
-        let mut trees: Vec<Tree> = off.iter().map(|i| i.tree.clone()).collect();
+        // Clone each tournament winner's tree once; its parent stays in the population
+        // for the "did anything change" test.
+        let parents: Vec<usize> = (0..n_off).map(|_| self.tournament()).collect();
+        let mut trees: Vec<Tree> = parents
+            .iter()
+            .map(|&w| self.population[w].tree.clone())
+            .collect();
         for pair in trees.chunks_mut(2) {
             if let [a, b] = pair {
                 if self.rng.random_bool(cfg.p_crossover) {
@@ -427,14 +464,21 @@ impl GpRun {
         for t in trees.iter_mut() {
             ops::mutate(&mut self.rng, t, cfg.mutation, shape);
         }
+        let mut off: Vec<Individual> = Vec::with_capacity(cfg.population);
         let mut changed = Vec::new();
         let mut unchanged = 0;
-        for (i, t) in trees.into_iter().enumerate() {
-            if t.same(&off[i].tree) {
+        for (t, &w) in trees.into_iter().zip(&parents) {
+            let ind = Individual::new(t);
+            let parent = &self.population[w];
+            if ind.same(parent) {
                 unchanged += 1;
+                off.push(Individual {
+                    fitness: parent.fitness,
+                    ..ind
+                });
             } else {
-                off[i] = Individual::new(t);
-                changed.push(i);
+                changed.push(off.len());
+                off.push(ind);
             }
         }
         let mut stats = self.evaluate(&mut off, &changed, ev);
@@ -461,20 +505,32 @@ impl GpRun {
                 .collect(),
         };
         let mut stats = EvalStats::default();
-        let mut index: HashMap<&str, usize> = HashMap::new();
+        let fixed = self.cfg.seed_schedule == SeedSchedule::Fixed;
+        // Distinct trees by hash (confirmed structurally), in order of first appearance.
+        let mut index: HashMap<u64, Vec<usize>> = HashMap::new();
         let mut distinct: Vec<usize> = Vec::new();
         let mut slot: Vec<Option<usize>> = vec![None; inds.len()];
         let mut memo_hits: Vec<(usize, f64)> = Vec::new();
         for &i in which {
-            let text = inds[i].text.as_str();
-            if let Some(&f) = self.memo.get(text) {
-                memo_hits.push((i, f));
-                continue;
+            if fixed {
+                if let Some(&f) = self.memo.get(&inds[i].text()) {
+                    memo_hits.push((i, f));
+                    continue;
+                }
             }
-            let d = *index.entry(text).or_insert_with(|| {
-                distinct.push(i);
-                distinct.len() - 1
-            });
+            let bucket = index.entry(inds[i].hash).or_default();
+            let d = match bucket
+                .iter()
+                .copied()
+                .find(|&d| inds[distinct[d]].tree.same(&inds[i].tree))
+            {
+                Some(d) => d,
+                None => {
+                    distinct.push(i);
+                    bucket.push(distinct.len() - 1);
+                    distinct.len() - 1
+                }
+            };
             slot[i] = Some(d);
         }
         let trees: Vec<&Tree> = distinct.iter().map(|&i| &inds[i].tree).collect();
@@ -486,7 +542,7 @@ impl GpRun {
             .collect();
         if self.cfg.seed_schedule == SeedSchedule::Fixed {
             for (d, &f) in fits.iter().enumerate() {
-                self.memo.insert(inds[distinct[d]].text.clone(), f);
+                self.memo.insert(inds[distinct[d]].text(), f);
             }
         }
         for (i, f) in memo_hits {
@@ -526,6 +582,7 @@ impl GpRun {
             }
             if self.best.as_ref().is_none_or(|b| f > b.fitness) {
                 self.best = Some(inds[i].clone());
+                self.best_text = inds[i].text();
             }
         }
         stats.generation_mean = (stats.evaluated > 0).then(|| sum / stats.evaluated as f64);
@@ -536,7 +593,7 @@ impl GpRun {
         let n = self.population.len().max(1) as f64;
         let size: usize = self.population.iter().map(|i| i.tree.root.size()).sum();
         let (best_fitness, best_tree) = match &self.best {
-            Some(b) => (b.fitness, b.text.clone()),
+            Some(b) => (b.fitness, self.best_text.clone()),
             None => (f64::NEG_INFINITY, String::new()),
         };
         GenerationReport {
@@ -572,12 +629,12 @@ impl GpRun {
             population: self
                 .population
                 .iter()
-                .map(|i| (i.text.clone(), i.fitness))
+                .map(|i| (i.text(), i.fitness))
                 .collect(),
             best: self
                 .best
                 .iter()
-                .map(|b| (b.text.clone(), b.fitness))
+                .map(|b| (self.best_text.clone(), b.fitness))
                 .collect(),
             fixed_seeds: self.fixed_seeds.clone(),
             memo,
@@ -614,6 +671,7 @@ impl GpRun {
         }
         if let Some((text, f)) = ck.best.first() {
             run.best = Some(load(text, *f)?);
+            run.best_text = text.clone();
         }
         Ok(run)
     }
@@ -668,7 +726,7 @@ mod tests {
 
     /// Synthetic objective: distinct modules (at most 8), plus seed noise.
     fn distinct_modules(t: &Tree, seed: u64) -> f64 {
-        let m: HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
+        let m: std::collections::HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
         m.len() as f64 + (seed % 7) as f64 * 0.01
     }
 
