@@ -106,24 +106,25 @@ fn main() {
         let _ = bt_grammar::check(&syntax);
     });
 
-    // 2 MB, twice as many errors: the time must double, not quadruple.
-    let mut invalid2 = String::from("selector {\n");
-    while invalid2.len() < 2 * MB {
-        invalid2.push_str("    exploration(tau = 0)\n");
+    // Half the size, half the errors: the time must halve too (error collection and
+    // parsing are linear, not quadratic).
+    let mut half = String::from("selector {\n");
+    while half.len() < MB / 2 {
+        half.push_str("    exploration(tau = 0)\n");
     }
-    invalid2.push_str("}\n");
+    half.push_str("}\n");
+    let half_errors = bt_grammar::parse_and_check(&half)
+        .err()
+        .map_or(0, |p| p.len());
+    assert!(half_errors * 2 >= n_errors - 2, "{half_errors} {n_errors}");
     report(
-        "invalid, twice the errors (2 MB)",
-        invalid2.len(),
+        &format!("invalid, {half_errors} errors (0.5 MB)"),
+        half.len(),
         11,
         || {
-            let _ = bt_grammar::parse_and_check(&invalid2);
+            let _ = bt_grammar::parse_and_check(&half);
         },
     );
-
-    report("  of which parse only (2 MB)", invalid2.len(), 11, || {
-        let _ = bt_grammar::parse(&invalid2);
-    });
 
     // 1 MB with the last `}` missing: pest fails at the end, then the diagnoser runs.
     let unclosed = &invalid[..invalid.len() - 2];
