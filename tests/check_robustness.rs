@@ -198,6 +198,18 @@ fn missing_file_is_a_usage_error() {
         stderr.contains("cannot read `/nonexistent/dir/tree.bt`"),
         "{stderr}"
     );
+    // In JSON mode the failure is also a JSON diagnostic.
+    let out = btc(
+        &["check", "--format", "json", "/nonexistent/dir/tree.bt"],
+        b"",
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["code"], "cannot-read");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(1), Some(1))
+    );
     // A directory is not readable as a file either.
     let out = btc(
         &["check", std::env::temp_dir().to_str().expect("path")],

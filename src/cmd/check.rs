@@ -47,7 +47,7 @@ pub fn run(args: Args) -> u8 {
         let input = match read_input(path) {
             Ok(i) => i,
             Err(msg) => {
-                eprintln!("error: {msg}");
+                report_unreadable(path, &msg, format);
                 code = super::USAGE;
                 continue;
             }
@@ -59,6 +59,24 @@ pub fn run(args: Args) -> u8 {
         }
     }
     code
+}
+
+/// Says that `path` could not be read: one line on stderr, and in JSON mode also a JSON
+/// diagnostic (code `cannot-read`, at 1:1) so that scripts see every failure on stdout.
+pub fn report_unreadable(path: &Path, msg: &str, format: diagnostics::Format) {
+    eprintln!("error: {msg}");
+    if format == diagnostics::Format::Json {
+        let name = path.display().to_string();
+        let p = Problem::error("cannot-read", Span::new(0, 0), msg);
+        diagnostics::emit(
+            Source {
+                name: &name,
+                text: "",
+            },
+            &[p],
+            format,
+        );
+    }
 }
 
 /// A `.bt` input read from a file or stdin, decoded as far as possible.

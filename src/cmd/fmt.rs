@@ -8,7 +8,7 @@
 //! A file that does not check is left untouched: its diagnostics are printed and the exit
 //! code is 1. A file that cannot be read is a usage error (exit 2), as in `btc check`.
 
-use super::check::{read_input, FormatArg};
+use super::check::{read_input, report_unreadable, FormatArg};
 use bt_compiler::diagnostics;
 use bt_grammar::Severity;
 use std::io::Write;
@@ -35,7 +35,7 @@ pub fn run(args: Args) -> u8 {
         let input = match read_input(path) {
             Ok(i) => i,
             Err(msg) => {
-                eprintln!("error: {msg}");
+                report_unreadable(path, &msg, format);
                 code = code.max(super::USAGE);
                 continue;
             }
