@@ -1,1 +1,238 @@
-fn main() {}
+//! JIT vs interpreter (`cargo bench -p bt-compiler --bench jit`).
+//!
+//! On 100 random valid trees (paper profile, fixed seed):
+//! 1. JIT compile time per tree (warm: the host ISA is built once per process);
+//! 2. control flow alone: `tick_root` per second, interpreter vs JIT, the robot's view
+//!    frozen after one control step with stub sensors (grey floor, no obstacle, three
+//!    neighbours) — this is what the JIT compiles;
+//! 3. whole control steps per second with the same stub sensors (view update included);
+//! 4. full simulations (marker aggregation, 20 robots, 2 500 ticks) of 10 of the trees:
+//!    time per run with each engine, next to the compile time.
+//!
+//! `BTC_BENCH_TREES` and `BTC_BENCH_TICKS` scale it down for a quick look.
+
+use bt_compiler::jit;
+use bt_grammar::{Leaf, LeafKind, ModuleId, Node, NodeKind, Tree};
+use bt_runtime::{Interpreter, Profile, Program, RabPacket, RawSensors, Robot, TickEngine};
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+use swarm_sim::{run, MissionKind, RunConfig};
+
+/// Timing rounds per engine and tree (the best one counts).
+const ROUNDS: usize = 5;
+
+fn env(name: &str, default: usize) -> usize {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn stub_sensors() -> RawSensors {
+    RawSensors {
+        ground: [0.5; 3],
+        packets: (1..=3)
+            .map(|sender| RabPacket {
+                sender,
+                range_cm: 20.0,
+                bearing: 0.3 * sender as f64,
+                signal: (sender % 3) as u8,
+            })
+            .collect(),
+        ..RawSensors::default()
+    }
+}
+
+/// Nanoseconds per call of `f` over `n` calls.
+fn per_call(n: usize, mut f: impl FnMut()) -> f64 {
+    let t = Instant::now();
+    for _ in 0..n {
+        f();
+    }
+    t.elapsed().as_nanos() as f64 / n as f64
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// The same shape with only cheap leaves (inlined conditions; stop, emit_signal,
+/// exploration), so that the tree walk is what is measured.
+fn cheap_leaves(tree: &Tree, rng: &mut ChaCha8Rng) -> Tree {
+    fn walk(n: &Node, rng: &mut ChaCha8Rng) -> Node {
+        match &n.kind {
+            NodeKind::Control { kind, children } => {
+                Node::control(*kind, children.iter().map(|c| walk(c, rng)).collect())
+            }
+            NodeKind::Leaf(l) => {
+                let choices: &[ModuleId] = if l.kind() == LeafKind::Action {
+                    &[ModuleId::Stop, ModuleId::EmitSignal, ModuleId::Exploration]
+                } else {
+                    &[
+                        ModuleId::BlackFloor,
+                        ModuleId::GreyFloor,
+                        ModuleId::WhiteFloor,
+                        ModuleId::FixedProbability,
+                        ModuleId::ReceivingSignal,
+                    ]
+                };
+                let m = choices[rng.random_range(0..choices.len())];
+                Node::leaf(Leaf::new(m, bt_grammar::random::random_args(rng, m)))
+            }
+        }
+    }
+    Tree::new(walk(&tree.root, rng))
+}
+
+/// Mean ns per call of (tick_root interpreter, tick_root jit, control_step interpreter,
+/// control_step jit) over the trees, and the compile times in µs.
+struct Figures {
+    tick: (f64, f64),
+    step: (f64, f64),
+    compile_us: Vec<f64>,
+    code_bytes: Vec<f64>,
+}
+
+fn measure(
+    trees: &[Tree],
+    profile: Profile,
+    ticks: usize,
+    verbose: bool,
+) -> (Figures, Vec<jit::JitEngine>) {
+    let programs: Vec<Program> = trees.iter().map(|t| Program::new(t, profile)).collect();
+    let mut compile_us = Vec::new();
+    let mut code_bytes = Vec::new();
+    let engines: Vec<jit::JitEngine> = programs
+        .iter()
+        .map(|p| {
+            let t = Instant::now();
+            let e = jit::compile(p).expect("compiles");
+            compile_us.push(t.elapsed().as_secs_f64() * 1e6);
+            code_bytes.push(e.code_size() as f64);
+            e
+        })
+        .collect();
+    let sensors = stub_sensors();
+    let (mut tick_interp, mut tick_jit, mut step_interp, mut step_jit) = (0.0, 0.0, 0.0, 0.0);
+    for (idx, (p, e)) in programs.iter().zip(&engines).enumerate() {
+        let mut a = Robot::new(p, 0, 1);
+        let mut b = Robot::new(e.program(), 0, 1);
+        a.control_step(p, &Interpreter, &sensors);
+        b.control_step(e.program(), e, &sensors);
+        // Alternate the engines over several rounds and keep each one's best round, so
+        // that other processes on the machine do not decide the ratio.
+        let (mut ti, mut tj) = (f64::INFINITY, f64::INFINITY);
+        let (mut si, mut sj) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..ROUNDS {
+            ti = ti.min(per_call(ticks / ROUNDS, || {
+                black_box(Interpreter.tick_root(p, &mut a));
+            }));
+            tj = tj.min(per_call(ticks / ROUNDS, || {
+                black_box(e.tick_root(e.program(), &mut b));
+            }));
+            si = si.min(per_call(ticks / 4 / ROUNDS, || {
+                black_box(a.control_step(p, &Interpreter, &sensors));
+            }));
+            sj = sj.min(per_call(ticks / 4 / ROUNDS, || {
+                black_box(b.control_step(e.program(), e, &sensors));
+            }));
+        }
+        if verbose {
+            println!(
+                "  {ti:7.1} ns {tj:7.1} ns  {}",
+                bt_grammar::print_one_line(&trees[idx])
+            );
+        }
+        tick_interp += ti;
+        tick_jit += tj;
+        step_interp += si;
+        step_jit += sj;
+    }
+    let n = trees.len() as f64;
+    (
+        Figures {
+            tick: (tick_interp / n, tick_jit / n),
+            step: (step_interp / n, step_jit / n),
+            compile_us,
+            code_bytes,
+        },
+        engines,
+    )
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn report(name: &str, f: &Figures) {
+    println!(
+        "[{name}] compile: {} trees, mean {:.1} µs, median {:.1} µs, max {:.1} µs per tree; code mean {:.0} bytes",
+        f.compile_us.len(),
+        mean(&f.compile_us),
+        median(f.compile_us.clone()),
+        f.compile_us.iter().cloned().fold(0.0, f64::max),
+        mean(&f.code_bytes)
+    );
+    for (what, (i, j)) in [
+        ("tick_root (control flow)", f.tick),
+        ("control_step (view update + tick)", f.step),
+    ] {
+        println!(
+            "[{name}] {what}, stub sensors: interpreter {i:.1} ns = {:.2} M/s, jit {j:.1} ns = {:.2} M/s, jit/interpreter {:.2}x",
+            1e3 / i,
+            1e3 / j,
+            i / j
+        );
+    }
+}
+
+fn main() {
+    let n = env("BTC_BENCH_TREES", 100);
+    let ticks = env("BTC_BENCH_TICKS", 200_000);
+    let verbose = std::env::var_os("BTC_BENCH_VERBOSE").is_some();
+    let profile = Profile::paper();
+    let mut gen = ChaCha8Rng::seed_from_u64(2026);
+    let trees: Vec<Tree> = (0..n)
+        .map(|_| bt_grammar::random::random_tree(&mut gen))
+        .collect();
+    let cheap: Vec<Tree> = trees.iter().map(|t| cheap_leaves(t, &mut gen)).collect();
+    // Build the host ISA outside the timings.
+    let _ = jit::compile_tree(&trees[0], profile).expect("compiles");
+
+    let (all, engines) = measure(&trees, profile, ticks, verbose);
+    report("random trees, all modules", &all);
+    let (cf, _) = measure(&cheap, profile, ticks, verbose);
+    report("same shapes, cheap leaves", &cf);
+    let programs: Vec<&Program> = engines.iter().map(|e| e.program()).collect();
+    let compile_us = all.compile_us;
+
+    let sims = env("BTC_BENCH_SIMS", 10).min(n);
+    let (mut wall_i, mut wall_j) = (Duration::ZERO, Duration::ZERO);
+    for (i, (p, e)) in programs.iter().zip(&engines).take(sims).enumerate() {
+        let p: &Program = p;
+        let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, i as u64);
+        cfg.profile = profile;
+        let t = Instant::now();
+        let a = run(p, &Interpreter, &cfg).expect("runs");
+        wall_i += t.elapsed();
+        let t = Instant::now();
+        let b = run(e.program(), e, &cfg).expect("runs");
+        wall_j += t.elapsed();
+        assert_eq!(a.objective.to_bits(), b.objective.to_bits());
+    }
+    let robot_ticks = (sims * 20 * 2500) as f64;
+    println!(
+        "full simulation (marker-aggregation, 20 robots x 2500 ticks, {sims} trees): interpreter {:.1} ms/run = {:.2} M robot-ticks/s, jit {:.1} ms/run = {:.2} M robot-ticks/s, jit/interpreter {:.2}x; JIT compile {:.1} µs = {:.3} % of one run",
+        wall_i.as_secs_f64() * 1e3 / sims as f64,
+        robot_ticks / wall_i.as_secs_f64() / 1e6,
+        wall_j.as_secs_f64() * 1e3 / sims as f64,
+        robot_ticks / wall_j.as_secs_f64() / 1e6,
+        wall_i.as_secs_f64() / wall_j.as_secs_f64(),
+        mean(&compile_us),
+        100.0 * mean(&compile_us) * 1e-6 / (wall_j.as_secs_f64() / sims as f64)
+    );
+}

@@ -138,13 +138,22 @@ impl JitEngine {
 
 impl TickEngine for JitEngine {
     fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        if self.compiled_for(program) {
-            // SAFETY: `tick` was compiled from a program equal to `program`, and honours
-            // the ABI contract (memory slots within `program.memory_slots()`, leaf indices
-            // within `program.leaves()`); `run_compiled` sizes the robot to `program`.
-            unsafe { abi::run_compiled(self.tick, program, robot) }
+        if !self.compiled_for(program) {
+            return Interpreter.tick_root(program, robot);
+        }
+        if robot.memory_slots().len() == program.memory_slots() as usize {
+            // The usual case (`Robot::control_step` has sized the robot to `program`):
+            // call the code directly. Leaf indices need no such check, the ABI functions
+            // bounds-check them exactly as the interpreter's leaf ticks do.
+            // SAFETY: `tick` was compiled from a program equal to `program`; it writes
+            // only memory slots below `program.memory_slots()`, which `memory` holds.
+            unsafe {
+                let memory = abi::btc_memory(robot);
+                Status::from_u8((self.tick)(robot, program, memory))
+            }
         } else {
-            Interpreter.tick_root(program, robot)
+            // SAFETY: as above; `run_compiled` first sizes the robot to `program`.
+            unsafe { abi::run_compiled(self.tick, program, robot) }
         }
     }
     fn name(&self) -> &'static str {
