@@ -1,6 +1,6 @@
 //! The syntax tree: exactly what the text says, with a span on every node, parameter name
 //! and value. Nothing is checked yet: any depth, any number of children, any leaf name and
-//! parameter. The checker ([`crate::check`]) turns it into a [`crate::tree::Tree`] or
+//! parameter. The checker ([`crate::check()`]) turns it into a [`crate::tree::Tree`] or
 //! explains, in Cedrata's terms, why it cannot.
 
 use crate::tree::{ControlKind, Span};

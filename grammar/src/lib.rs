@@ -12,18 +12,22 @@
 //! - [`catalogue`]: the 14 modules as data (names, kinds, parameters, domains, defaults,
 //!   return sets); everything else reads it;
 //! - [`parser`]: [`parse`] (permissive rule `file`) and [`parse_strict`] (rule `cedrata`);
-//! - [`check`]: [`check`] / [`parse_and_check`], the Cedrata constraints and parameter rules;
-//! - [`printer`]: [`print`], [`print_one_line`], and [`printer::print_with_comments`] for
-//!   `btc fmt`, with [`comments`] finding the comments of a text;
+//! - [`mod@check`]: [`check()`] / [`parse_and_check`], the Cedrata constraints and parameter rules;
+//! - [`printer`]: [`print()`], [`print_one_line`], and [`printer::print_with_comments`] for
+//!   `btc fmt`, with [`comments()`] finding the comments of a text;
 //! - [`random`]: seedable random valid trees, for GP and for tests.
 //!
 //! Invariants (tests enforce each):
 //! - this crate does no I/O and knows nothing of robots, terminals or simulation; problems
 //!   are plain data ([`Problem`]) that callers render;
-//! - no input panics, overflows the stack or takes more than linear time: brace nesting is
-//!   bounded before pest recurses ([`parser::MAX_NESTING`]), numbers are kept as text until
-//!   checked, and each structural rule is reported once per node, not once per extra child;
-//! - [`check`] reports every problem of a file in one pass; a [`Tree`] exists only if
+//! - no input panics, overflows the stack or takes more than linear time: texts are at most
+//!   [`parser::MAX_SOURCE_LEN`] bytes, brace nesting is bounded before pest recurses
+//!   ([`parser::MAX_NESTING`]), numbers are kept as text until checked (a 30-digit number
+//!   is a domain error, not an overflow), names are shortened in messages, and each
+//!   structural rule is reported once per node, not once per extra child;
+//! - a syntax error says in words what was expected where (the `syntax` reader, which
+//!   accepts exactly what the grammar accepts), never a list of grammar rules;
+//! - [`check()`] reports every problem of a file in one pass; a [`Tree`] exists only if
 //!   there is no error, and then it is Cedrata-shaped with every parameter in its domain
 //!   and in catalogue order;
 //! - `parse_and_check(print(t))` is `t`, bit for bit (reals are printed in Rust's shortest

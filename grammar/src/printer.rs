@@ -59,7 +59,7 @@ pub fn value_text(v: Value) -> String {
 }
 
 /// The canonical text of a tree with `comments` (from [`crate::comments::comments`] of the
-/// text the tree was checked from) put back in place. Without comments it is [`print`].
+/// text the tree was checked from) put back in place. Without comments it is [`print()`].
 pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
     let mut lines = Vec::new();
     layout(&mut lines, &tree.root, 0);
