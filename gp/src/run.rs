@@ -750,6 +750,22 @@ mod tests {
     }
 
     #[test]
+    fn same_best_tree_with_one_and_two_threads() {
+        // The evaluator runs the batch on a rayon pool; the run must not notice.
+        let ev = bt_eval::ParEvaluator(distinct_modules);
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(&small(2000), &ev, 21, |_| Control::Continue).unwrap())
+        };
+        let (one, two) = (on(1), on(2));
+        assert_eq!(one.best_text, two.best_text);
+        assert_eq!(one.log, two.log);
+    }
+
+    #[test]
     fn budget_is_never_exceeded_and_nearly_spent() {
         for (budget, seeds) in [(50, 2), (1000, 3), (1237, 3), (777, 10), (20_000, 10)] {
             let calls = AtomicU64::new(0);
