@@ -1,0 +1,112 @@
+//! End-to-end: `btc prune` prints the canonical tree without its never-ticked nodes; the
+//! output is a valid tree and a fixpoint (pruning it again changes nothing).
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn btc(args: &[&str], stdin: Option<&str>) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run btc");
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(text.as_bytes())
+            .expect("write stdin");
+    }
+    drop(child.stdin.take());
+    child.wait_with_output().expect("wait for btc")
+}
+
+const DEAD: &str = "// explores forever: the rest is never ticked\nsequence {\n    exploration(tau = 5)\n    selector {\n        black_floor(beta = 0.5)\n        stop\n    }\n    emit_signal(s = 1)\n}\n";
+
+#[test]
+fn removes_dead_nodes_and_is_a_fixpoint() {
+    let out = btc(&["prune", "-"], Some(DEAD));
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let pruned = String::from_utf8(out.stdout).expect("utf-8");
+    assert_eq!(pruned, "sequence {\n    exploration(tau = 5)\n}\n");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("removed 4 never-ticked nodes"), "{err}");
+
+    // Prune again: nothing changes.
+    let again = btc(&["prune", "-"], Some(&pruned));
+    assert_eq!(String::from_utf8_lossy(&again.stdout), pruned);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("removed 0 never-ticked nodes"));
+
+    // The result is a valid Cedrata tree.
+    let check = btc(&["check", "-"], Some(&pruned));
+    assert_eq!(check.status.code(), Some(0), "{check:?}");
+}
+
+#[test]
+fn the_profile_decides_what_is_dead() {
+    let src = "selector {\n    selector* {\n        black_floor(beta = 0.5)\n    }\n    stop\n}\n";
+    let paper = btc(&["prune", "-", "--quiet"], Some(src));
+    assert_eq!(
+        String::from_utf8_lossy(&paper.stdout),
+        "selector {\n    black_floor(beta = 0.5)\n    stop\n}\n"
+    );
+    // automode: selector* never fails (quirk 1), so stop is dead; the root selector is left
+    // with one child and is replaced by it, but that single-child selector* is kept: its
+    // child can fail, which it turns into success.
+    let automode = btc(
+        &["prune", "-", "--quiet", "--profile", "automode"],
+        Some(src),
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&automode.stdout),
+        "selector* {\n    black_floor(beta = 0.5)\n}\n"
+    );
+    assert!(automode.stderr.is_empty());
+}
+
+#[test]
+fn writes_a_file_and_rejects_invalid_trees() {
+    let dir = std::env::temp_dir().join(format!("btc-prune-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let out_path = dir.join("pruned.bt");
+    let out = btc(
+        &["prune", "-", "-o", out_path.to_str().expect("utf-8 path")],
+        Some(DEAD),
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert!(out.stdout.is_empty());
+    assert_eq!(
+        std::fs::read_to_string(&out_path).expect("written"),
+        "sequence {\n    exploration(tau = 5)\n}\n"
+    );
+
+    let bad = btc(&["prune", "-"], Some("sequence { exploration(tau = 0) }"));
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("error"));
+    assert_eq!(
+        btc(&["prune", "-", "--profile", "x"], Some(DEAD))
+            .status
+            .code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn examples_are_already_pruned_or_shrink() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    for entry in std::fs::read_dir(dir).expect("examples") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "bt") {
+            continue;
+        }
+        let p = path.to_str().expect("utf-8 path");
+        let out = btc(&["prune", p, "--quiet"], None);
+        assert_eq!(out.status.code(), Some(0), "{p}: {out:?}");
+        let pruned = String::from_utf8(out.stdout).expect("utf-8");
+        let again = btc(&["prune", "-", "--quiet"], Some(&pruned));
+        assert_eq!(String::from_utf8_lossy(&again.stdout), pruned, "{p}");
+    }
+}
