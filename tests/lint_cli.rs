@@ -110,10 +110,8 @@ fn dead_nodes_are_reported_exactly() {
     for (i, (profile, marked)) in CASES.iter().enumerate() {
         let text = marked.replace('^', "");
         let mut expected = Vec::new();
-        let mut removed = 0;
-        for (at, _) in marked.match_indices('^') {
+        for (removed, (at, _)) in marked.match_indices('^').enumerate() {
             expected.push(line_col(&text, at - removed));
-            removed += 1;
         }
         let path = write_case(i, &text);
         let out = btc(&["lint", "--format", "json", "--profile", profile], &path);
