@@ -10,7 +10,7 @@
 //! Every operator returns whether it changed the tree.
 
 use crate::gen::{self, nmin_nmax, random_value, TreeShape};
-use crate::shape::{get, get_mut, positions, Counts, Pos};
+use crate::shape::{get, get_mut, positions, Counts, Pos, MAX_NODES};
 use bt_grammar::{ControlKind, Leaf, LeafKind, ModuleId, Node, NodeKind, Tree, Value};
 use rand::Rng;
 
@@ -22,39 +22,38 @@ use rand::Rng;
 pub fn crossover<R: Rng>(rng: &mut R, a: &mut Tree, b: &mut Tree) -> bool {
     let ca = Counts::of(&a.root);
     let cb = Counts::of(&b.root);
-    let pa: Vec<(Pos, Counts, bool)> = positions(a)
-        .into_iter()
-        .filter(|&p| p != Pos::Root)
-        .map(|p| {
-            let n = get(a, p);
-            (p, Counts::of(n), n.as_leaf().is_none())
-        })
-        .collect();
-    let pb: Vec<(Pos, Counts, bool)> = positions(b)
-        .into_iter()
-        .filter(|&p| p != Pos::Root)
-        .map(|p| {
-            let n = get(b, p);
-            (p, Counts::of(n), n.as_leaf().is_none())
-        })
-        .collect();
-    let mut pairs: Vec<(Pos, Pos)> = Vec::with_capacity(pa.len() * pb.len());
-    for &(p, cp, ctl_p) in &pa {
-        for &(q, cq, ctl_q) in &pb {
+    let describe = |t: &Tree| {
+        let mut out = [(Pos::Root, Counts::default(), false); MAX_NODES];
+        let mut n = 0;
+        for &p in positions(t).as_slice().iter().skip(1) {
+            let node = get(t, p);
+            out[n] = (p, Counts::of(node), node.as_leaf().is_none());
+            n += 1;
+        }
+        (out, n)
+    };
+    let (pa, na) = describe(a);
+    let (pb, nb) = describe(b);
+    let mut pairs = [(0u8, 0u8); MAX_NODES * MAX_NODES];
+    let mut n = 0;
+    for (i, &(p, cp, ctl_p)) in pa[..na].iter().enumerate() {
+        for (j, &(q, cq, ctl_q)) in pb[..nb].iter().enumerate() {
             let placeable = (!ctl_p || q.takes_control()) && (!ctl_q || p.takes_control());
             if placeable
                 && ca.swap(cp, cq).fits()
                 && cb.swap(cq, cp).fits()
                 && !get(a, p).same(get(b, q))
             {
-                pairs.push((p, q));
+                pairs[n] = (i as u8, j as u8);
+                n += 1;
             }
         }
     }
-    if pairs.is_empty() {
+    if n == 0 {
         return false;
     }
-    let (p, q) = pairs[rng.random_range(0..pairs.len())];
+    let (i, j) = pairs[rng.random_range(0..n)];
+    let (p, q) = (pa[i as usize].0, pb[j as usize].0);
     match (get_mut(a, p), get_mut(b, q)) {
         (Some(x), Some(y)) => {
             std::mem::swap(x, y);
@@ -69,7 +68,8 @@ pub fn crossover<R: Rng>(rng: &mut R, a: &mut Tree, b: &mut Tree) -> bool {
 /// subtree (probability `shape.p_subtree`) at level 2, a leaf at level 3, always within the
 /// leaf limits left by the rest of the tree.
 pub fn uniform<R: Rng>(rng: &mut R, t: &mut Tree, shape: TreeShape) -> bool {
-    let ps = positions(t);
+    let all = positions(t);
+    let ps = all.as_slice();
     let p = ps[rng.random_range(0..ps.len())];
     let rest = Counts::of(&t.root).swap(Counts::of(get(t, p)), Counts::default());
     let mut room = rest.room();
@@ -132,7 +132,8 @@ pub fn shrink<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
 /// Parameters the new module shares with the old one (same name and type, e.g. `beta`
 /// from `black_floor` to `grey_floor`) are kept, the others drawn fresh.
 pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
-    let ps = positions(t);
+    let all = positions(t);
+    let ps = all.as_slice();
     let p = ps[rng.random_range(0..ps.len())];
     let rest = Counts::of(&t.root).swap(Counts::of(get(t, p)), Counts::default());
     let room = rest.room();
@@ -184,7 +185,7 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
 /// different from the old one when the domain allows it; `nmin` stays at most `nmax`.
 pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
     let mut params: Vec<(Pos, usize)> = Vec::new();
-    for p in positions(t) {
+    for &p in positions(t).as_slice() {
         if let Some(l) = get(t, p).as_leaf() {
             for k in 0..l.args.len() {
                 params.push((p, k));

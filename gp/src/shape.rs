@@ -83,9 +83,38 @@ impl Room {
     }
 }
 
+/// Most nodes of a Cedrata tree: the root, 3 level-2 nodes, 9 level-3 leaves.
+pub const MAX_NODES: usize = 13;
+
+/// The positions of a tree, held inline (the operators run millions of times, and a
+/// Cedrata tree has at most [`MAX_NODES`] nodes).
+#[derive(Clone, Copy, Debug)]
+pub struct Positions {
+    items: [Pos; MAX_NODES],
+    len: usize,
+}
+
+impl Positions {
+    pub fn as_slice(&self) -> &[Pos] {
+        &self.items[..self.len]
+    }
+    fn push(&mut self, p: Pos) {
+        // A valid tree never has more; extra nodes of an invalid tree are not offered to
+        // the operators rather than panicking.
+        if self.len < MAX_NODES {
+            self.items[self.len] = p;
+            self.len += 1;
+        }
+    }
+}
+
 /// Every position of a tree, in pre-order.
-pub fn positions(t: &Tree) -> Vec<Pos> {
-    let mut out = vec![Pos::Root];
+pub fn positions(t: &Tree) -> Positions {
+    let mut out = Positions {
+        items: [Pos::Root; MAX_NODES],
+        len: 0,
+    };
+    out.push(Pos::Root);
     for (i, c) in t.root.children().iter().enumerate() {
         out.push(Pos::L2(i));
         for j in 0..c.children().len() {
