@@ -151,7 +151,7 @@ fn welch_matches_known_values() {
 #[ignore = "480 runs of 2500 ticks: run in release with --ignored --nocapture"]
 fn automode_profile_matches_argos() {
     let failures = calibration_table();
-    failures
+    assert!(failures.is_empty(), "disagreeing pairs: {failures:?}");
 }
 
 /// Runs every pair, prints the table, returns the pairs that disagree.

@@ -409,7 +409,9 @@ impl World {
     /// mission's floor colour; `tick` keys the message-loss draws.
     pub fn sense(&mut self, tick: u32, floor: &dyn Fn(f64, f64) -> f64) {
         let n = self.len();
-        self.index();
+        // One grid pass serves the contacts of the next tick, the messages and the rays.
+        self.grid.build(&self.x, &self.y);
+        self.near_pairs.clear();
         for i in 0..n {
             let (s, c) = self.theta[i].sin_cos();
             self.sin[i] = s;
@@ -430,11 +432,15 @@ impl World {
             let th = self.loss_threshold;
             let rab = &mut self.rab;
             let reach = &mut self.reach_pairs;
+            let near = &mut self.near_pairs;
             let prox = &mut self.prox_dist;
             let rays = &self.rays;
             self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
                 let d = d2.sqrt();
                 reach.push((i, j, d));
+                if d < NEAR {
+                    near.push((i, j));
+                }
                 if d >= RAB_RANGE {
                     return;
                 }
