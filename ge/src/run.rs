@@ -106,6 +106,8 @@ pub struct GenerationReport {
     pub evaluated: usize,
     /// Invalid children (worst fitness, not simulated).
     pub invalid: usize,
+    /// The invalid children by reason.
+    pub invalid_reasons: InvalidCounts,
     /// Valid children dropped because the budget could not pay for them.
     pub unaffordable: usize,
     /// Distinct trees sent to the evaluator.
@@ -125,6 +127,28 @@ pub struct GenerationReport {
     /// Mean used codons and mean genome length of the new population.
     pub mean_used_codons: f64,
     pub mean_genome_length: f64,
+}
+
+/// Invalid individuals by reason (see [`Invalid`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InvalidCounts {
+    pub codons_exhausted: usize,
+    pub too_many_actions: usize,
+    pub too_many_conditions: usize,
+    pub too_deep: usize,
+    pub rejected_by_checker: usize,
+}
+
+impl InvalidCounts {
+    fn add(&mut self, why: &Invalid) {
+        match why {
+            Invalid::CodonsExhausted { .. } => self.codons_exhausted += 1,
+            Invalid::TooMany { what, .. } if *what == "actions" => self.too_many_actions += 1,
+            Invalid::TooMany { .. } => self.too_many_conditions += 1,
+            Invalid::TooDeep { .. } => self.too_deep += 1,
+            Invalid::Rejected(_) => self.rejected_by_checker += 1,
+        }
+    }
 }
 
 /// A finished run.
@@ -527,6 +551,9 @@ impl GeRun {
             let Some(t) = &ind.tree else {
                 ind.fitness = f64::NEG_INFINITY;
                 stats.invalid += 1;
+                if let Some(why) = &ind.invalid {
+                    stats.reasons.add(why);
+                }
                 continue;
             };
             if let Some(&f) = self.memo.get(&t.1) {
@@ -615,6 +642,7 @@ impl GeRun {
             generation: self.generation,
             evaluated: s.evaluated,
             invalid: s.invalid,
+            invalid_reasons: s.reasons,
             unaffordable: s.unaffordable,
             distinct_trees: s.distinct,
             runs: s.runs,
@@ -686,6 +714,7 @@ impl GeRun {
 struct EvalStats {
     evaluated: usize,
     invalid: usize,
+    reasons: InvalidCounts,
     unaffordable: usize,
     distinct: usize,
     runs: u64,
@@ -912,6 +941,10 @@ mod tests {
         assert_eq!(r.generations, 20);
         let late = &r.log[5];
         assert!(late.invalid * 2 > cfg.population, "{late:?}");
+        assert_eq!(
+            late.invalid_reasons.codons_exhausted, late.invalid,
+            "{late:?}"
+        );
         // an evaluator that answers NaN gives the worst fitness, no crash
         let nan = FnEvaluator(|_: &Tree, _: u64| f64::NAN);
         let r = run(&small(500), &nan, 4, |_| Control::Continue).unwrap();
