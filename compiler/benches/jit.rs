@@ -190,6 +190,27 @@ fn report(name: &str, f: &Figures) {
     }
 }
 
+/// Instruction counting (`valgrind --tool=callgrind`, immune to other load on the
+/// machine): only `ticks` calls of `tick_root` per tree with one engine, after the same
+/// set-up (every tree compiled) for both. Two runs with different `ticks` give the
+/// instructions per tick by difference.
+fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
+    let sensors = stub_sensors();
+    for t in trees {
+        let p = Program::new(t, profile);
+        let e = jit::compile(&p).expect("compiles");
+        let mut r = Robot::new(e.program(), 0, 1);
+        r.control_step(e.program(), &e, &sensors);
+        for _ in 0..ticks {
+            if engine == "jit" {
+                black_box(e.tick_root(e.program(), &mut r));
+            } else {
+                black_box(Interpreter.tick_root(e.program(), &mut r));
+            }
+        }
+    }
+}
+
 fn main() {
     let n = env("BTC_BENCH_TREES", 100);
     let ticks = env("BTC_BENCH_TICKS", 200_000);
@@ -202,6 +223,15 @@ fn main() {
     let cheap: Vec<Tree> = trees.iter().map(|t| cheap_leaves(t, &mut gen)).collect();
     // Build the host ISA outside the timings.
     let _ = jit::compile_tree(&trees[0], profile).expect("compiles");
+    if let Ok(only) = std::env::var("BTC_BENCH_ONLY") {
+        let set = if std::env::var("BTC_BENCH_SET").is_ok_and(|s| s == "cheap") {
+            &cheap
+        } else {
+            &trees
+        };
+        only_ticks(set, profile, ticks, &only);
+        return;
+    }
 
     let (all, engines) = measure(&trees, profile, ticks, verbose);
     report("random trees, all modules", &all);
