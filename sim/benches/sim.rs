@@ -11,6 +11,14 @@ use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, TreeCont
 const TREE: &str = "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } \
     sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }";
 
+/// Time this thread spent on a CPU (Linux `schedstat`): on a loaded machine wall time
+/// also counts the time other processes held the core.
+fn thread_cpu() -> Option<Duration> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
@@ -23,15 +31,27 @@ fn main() {
 
     // One run, single-threaded: median of 15.
     let _ = run(&program, &Interpreter, &cfg);
+    let mut cpu = Vec::new();
     let times: Vec<Duration> = (1..=15)
         .map(|s| {
+            let c0 = thread_cpu();
             let t = Instant::now();
             let r = run(&program, &Interpreter, &cfg.with_seed(s)).expect("run");
             std::hint::black_box(r);
-            t.elapsed()
+            let el = t.elapsed();
+            if let (Some(a), Some(b)) = (c0, thread_cpu()) {
+                cpu.push(b - a);
+            }
+            el
         })
         .collect();
     let one = median(times);
+    if !cpu.is_empty() {
+        println!(
+            "one run, CPU time of the thread: {:.2} ms (median of 15)",
+            median(cpu).as_secs_f64() * 1e3
+        );
+    }
     let robot_ticks = (cfg.robots as f64) * cfg.ticks as f64;
     println!(
         "one run (20 robots, 2500 ticks, marker-aggregation, 1 thread): {:.2} ms (median of 15)",
