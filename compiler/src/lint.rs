@@ -15,23 +15,30 @@
 //!   the first, so it behaves exactly like its plain counterpart.
 //! - `robot-never-moves`: the root never returns running, so the wheels are zeroed on every
 //!   tick.
+//! - `signal-never-emitted`: a `receiving_signal(s)` or `meeting(s)` listens for a signal
+//!   that no module of the tree that can be ticked ever emits (`emit_signal`,
+//!   `acknowledgement`). In a swarm where every robot runs this tree — as in the simulator
+//!   — no such message can arrive, so the condition always fails and meeting fails at once.
+//!   This holds for homogeneous swarms only, so it is a finding, never used by `prune` or
+//!   the JIT (which must be right for any sensor stream).
 //!
 //! Findings depend on the profile (the `automode` `selector*` quirk changes what is
 //! reachable), so the profile is an input.
 
 use crate::analysis::{Analysis, NodeId};
-use bt_grammar::catalogue::{LeafKind, ReturnSet};
+use bt_grammar::catalogue::{LeafKind, ModuleId, ReturnSet, Signal, Value};
 use bt_grammar::tree::{ControlKind, Node, NodeKind, Span, Tree};
 use bt_grammar::Problem;
 use bt_runtime::Profile;
 
 /// Lint codes, for `--help` and tests.
-pub const CODES: [&str; 5] = [
+pub const CODES: [&str; 6] = [
     "robot-never-moves",
     "dead-node",
     "constant-condition",
     "condition-outcome-irrelevant",
     "memory-unused",
+    "signal-never-emitted",
 ];
 
 /// The findings of one checked tree, in source order. `src` is the text the tree was
@@ -175,8 +182,61 @@ pub fn lint_with(src: &str, tree: &Tree, analysis: &Analysis) -> Vec<Problem> {
             _ => {}
         }
     }
+    signals_never_emitted(&cx, &mut out);
     out.sort_by_key(|(id, p)| (*id, CODES.iter().position(|c| *c == p.code)));
     out.into_iter().map(|(_, p)| p).collect()
+}
+
+/// `signal-never-emitted`: listeners for signals that no ticked module emits.
+fn signals_never_emitted(cx: &Cx<'_>, out: &mut Vec<(NodeId, Problem)>) {
+    let mut emitted = [false; 8];
+    for (id, n) in cx.nodes.iter().enumerate() {
+        if let (NodeKind::Leaf(l), true) = (&n.kind, cx.analysis.node(id).ticked) {
+            if matches!(l.module, ModuleId::EmitSignal | ModuleId::Acknowledgement) {
+                if let Some(Value::Signal(Signal::One(s))) = l.arg("s") {
+                    emitted[(s as usize).min(7)] = true;
+                }
+            }
+        }
+    }
+    let any_emitted = emitted[1..7].iter().any(|&e| e);
+    for (id, n) in cx.nodes.iter().enumerate() {
+        let NodeKind::Leaf(l) = &n.kind else { continue };
+        if !cx.analysis.node(id).ticked
+            || !matches!(l.module, ModuleId::ReceivingSignal | ModuleId::Meeting)
+        {
+            continue;
+        }
+        let (heard, what) = match l.arg("s") {
+            Some(Value::Signal(Signal::One(s))) => {
+                (emitted[(s as usize).min(7)], format!("signal {s}"))
+            }
+            Some(Value::Signal(Signal::Any)) => (any_emitted, "any signal".to_string()),
+            _ => continue,
+        };
+        if heard {
+            continue;
+        }
+        let effect = if l.module == ModuleId::Meeting {
+            "fails at once"
+        } else {
+            "always fails"
+        };
+        out.push((
+            id,
+            Problem::warning(
+                "signal-never-emitted",
+                cx.head(id),
+                format!(
+                    "`{}` {} listens for {what}, which no module of this tree that can be ticked emits: in a swarm running this tree it {effect}",
+                    cx.name(id),
+                    cx.place(id)
+                ),
+            )
+            .with_label(format!("{what} is never emitted"))
+            .with_note("signals are emitted by `emit_signal(s)` and `acknowledgement(s)`; this assumes every robot runs this tree"),
+        ));
+    }
 }
 
 /// Why a blocker stops its parent, in words: it never succeeds (sequence) or never fails
@@ -347,6 +407,24 @@ mod tests {
                 ("condition-outcome-irrelevant", (2, 38)),
                 ("dead-node", (3, 2))
             ]
+        );
+    }
+
+    #[test]
+    fn signals_nobody_emits() {
+        let src = "selector {\n    receiving_signal(s = 2)\n    sequence {\n        emit_signal(s = 1)\n        meeting(s = any, dmin = 5.0, alpha = 1.0)\n    }\n}";
+        assert_eq!(
+            codes(src, Profile::paper()),
+            [("signal-never-emitted", (2, 5))]
+        );
+        // acknowledgement emits its signal too; a dead emitter does not count.
+        let src =
+            "selector {\n    receiving_signal(s = 3)\n    acknowledgement(s = 3, tmax = 5)\n}";
+        assert_eq!(codes(src, Profile::paper()), []);
+        let src = "sequence {\n    receiving_signal(s = any)\n    stop\n    emit_signal(s = 4)\n}";
+        assert_eq!(
+            codes(src, Profile::paper()),
+            [("signal-never-emitted", (2, 5)), ("dead-node", (4, 5))]
         );
     }
 
