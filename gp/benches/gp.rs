@@ -107,7 +107,7 @@ fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let init: Vec<Tree> = (0..1000).map(|_| half_and_half(&mut rng, SHAPE)).collect();
     let mut rates = Vec::new();
-    for _ in 0..3 {
+    for _ in 0..(if gen_only { 0 } else { 3 }) {
         let c0 = cpu_ns();
         let t = Instant::now();
         let mut n = 0;
@@ -117,7 +117,9 @@ fn main() {
         black_box(n);
         rates.push(200_000.0 / cpu_secs(c0, &t));
     }
-    report("half-and-half initialisation", "trees", rates, 51_888.0);
+    if !rates.is_empty() {
+        report("half-and-half initialisation", "trees", rates, 51_888.0);
+    }
     for (name, op, base) in ops.iter().filter(|_| !gen_only) {
         let mut rates = Vec::new();
         for _ in 0..3 {
@@ -143,7 +145,8 @@ fn main() {
         }),
         ("fitness = node count", |t, _| t.root.size() as f64),
     ];
-    for (what, fit) in fits {
+    let only = std::env::var("GP_BENCH_FIT").unwrap_or_default();
+    for (what, fit) in fits.into_iter().filter(|(w, _)| w.contains(only.as_str())) {
         let ev = FnEvaluator(fit);
         let cfg = GpConfig {
             seeds_per_evaluation: 1,

@@ -142,24 +142,31 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
     };
     match &mut node.kind {
         NodeKind::Control { kind, .. } => {
-            let others: Vec<ControlKind> =
-                ControlKind::ALL.into_iter().filter(|k| k != kind).collect();
-            *kind = others[rng.random_range(0..others.len())];
+            let k = rng.random_range(0..ControlKind::ALL.len() - 1);
+            let old = *kind;
+            if let Some(other) = ControlKind::ALL.into_iter().filter(|&c| c != old).nth(k) {
+                *kind = other;
+            }
             true
         }
         NodeKind::Leaf(leaf) => {
-            let others: Vec<ModuleId> = ModuleId::ALL
-                .into_iter()
-                .filter(|&m| m != leaf.module)
-                .filter(|m| match m.kind() {
-                    LeafKind::Action => room.actions > 0,
-                    LeafKind::Condition => room.conditions > 0,
-                })
-                .collect();
-            if others.is_empty() {
+            let current = leaf.module;
+            let eligible = move || {
+                ModuleId::ALL
+                    .into_iter()
+                    .filter(move |&m| m != current)
+                    .filter(move |m| match m.kind() {
+                        LeafKind::Action => room.actions > 0,
+                        LeafKind::Condition => room.conditions > 0,
+                    })
+            };
+            let n = eligible().count();
+            if n == 0 {
                 return false;
             }
-            let m = others[rng.random_range(0..others.len())];
+            let Some(m) = eligible().nth(rng.random_range(0..n)) else {
+                return false;
+            };
             let old = leaf.clone();
             let mut args = gen::random_args(rng, m);
             for (i, p) in m.spec().params.iter().enumerate() {
@@ -184,18 +191,26 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
 /// drawn uniformly among all the tree's parameters, gets a new value from its domain,
 /// different from the old one when the domain allows it; `nmin` stays at most `nmax`.
 pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
-    let mut params: Vec<(Pos, usize)> = Vec::new();
-    for &p in positions(t).as_slice() {
-        if let Some(l) = get(t, p).as_leaf() {
-            for k in 0..l.args.len() {
-                params.push((p, k));
-            }
-        }
-    }
-    if params.is_empty() {
+    let all = positions(t);
+    let arity = |p: &Pos| get(t, *p).as_leaf().map_or(0, |l| l.args.len());
+    let total: usize = all.as_slice().iter().map(arity).sum();
+    if total == 0 {
         return false;
     }
-    let (p, k) = params[rng.random_range(0..params.len())];
+    // The r-th parameter of the tree, counting leaves in pre-order.
+    let mut r = rng.random_range(0..total);
+    let mut chosen = None;
+    for p in all.as_slice() {
+        let a = arity(p);
+        if r < a {
+            chosen = Some((*p, r));
+            break;
+        }
+        r -= a;
+    }
+    let Some((p, k)) = chosen else {
+        return false;
+    };
     let Some(Node {
         kind: NodeKind::Leaf(leaf),
         ..
