@@ -226,7 +226,7 @@ fn summary(v: &[f64]) -> Summary {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let mid = s.len() / 2;
-    let median = if s.len() % 2 == 0 {
+    let median = if s.len().is_multiple_of(2) {
         0.5 * (s[mid - 1] + s[mid])
     } else {
         s[mid]
