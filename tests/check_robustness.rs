@@ -1,12 +1,13 @@
 //! End-to-end: hostile inputs get diagnostics and exit 1 (or 2 for usage errors), never a
 //! panic, a stack overflow or a hang. Each run has a deadline.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// Runs `btc ARGS` with `stdin`, killing it after 20 s.
+/// Runs `btc ARGS` with `stdin`, killing it after 20 s. Stdin is fed and stdout/stderr
+/// drained from threads, so a large output cannot stall the child.
 fn btc(args: &[&str], stdin: &[u8]) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
         .args(args)
@@ -17,23 +18,36 @@ fn btc(args: &[&str], stdin: &[u8]) -> Output {
         .expect("spawn btc");
     let mut input = child.stdin.take().expect("stdin");
     let data = stdin.to_vec();
-    // Feed stdin from a thread: btc may stop reading early (size limit) or write a lot.
+    // btc may stop reading early (size limit): ignore a broken pipe.
     let feeder = std::thread::spawn(move || {
         let _ = input.write_all(&data);
     });
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().expect("stdout")));
+    let err = drain(Box::new(child.stderr.take().expect("stderr")));
     let start = Instant::now();
-    loop {
-        if child.try_wait().expect("wait").is_some() {
-            break;
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status;
         }
         if start.elapsed() > Duration::from_secs(20) {
             let _ = child.kill();
             panic!("btc {args:?} did not finish in 20 s");
         }
         std::thread::sleep(Duration::from_millis(5));
-    }
+    };
     let _ = feeder.join();
-    child.wait_with_output().expect("output")
+    Output {
+        status,
+        stdout: out.join().expect("stdout thread"),
+        stderr: err.join().expect("stderr thread"),
+    }
 }
 
 fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
@@ -283,6 +297,39 @@ fn random_garbage_never_crashes() {
         assert!(
             !stderr.contains("panicked") && !stderr.contains("Rule::"),
             "{stderr}"
+        );
+    }
+}
+
+#[test]
+fn forty_thousand_errors_are_linear_not_quadratic() {
+    // Before the line index, locating each diagnostic scanned the file from the start:
+    // 35 s for this file. Now well under the deadline, in both formats and layouts.
+    for sep in ["\n", " "] {
+        let src = format!(
+            "selector {{\n{}}}\n",
+            format!("exploration(tau = 0){sep}").repeat(40_000)
+        );
+        let p = temp_file("many-errors.bt", src.as_bytes());
+        let start = Instant::now();
+        let out = btc(
+            &["check", "--format", "json", p.to_str().expect("path")],
+            b"",
+        );
+        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 40_002);
+        let human = btc(&["check", p.to_str().expect("path")], b"");
+        assert_eq!(human.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&human.stderr);
+        assert!(
+            stderr.contains("more diagnostics") && stderr.len() < 200_000,
+            "{}",
+            stderr.len()
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "{:?}",
+            start.elapsed()
         );
     }
 }

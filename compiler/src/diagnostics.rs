@@ -69,6 +69,15 @@ pub fn render_human(source: Source<'_>, problems: &[Problem]) -> String {
     String::from_utf8_lossy(&buf.into_inner()).into_owned()
 }
 
+/// Most diagnostics the human form shows per text; the rest are counted in one line
+/// (`--format json` lists them all). A person reads the first few; 40 000 errors in a
+/// generated file would only bury them.
+pub const MAX_HUMAN: usize = 100;
+
+/// Lines longer than this (bytes) are shown as an excerpt around the label, not whole:
+/// codespan would print the full line once per diagnostic.
+pub const LONG_LINE: usize = 400;
+
 /// Writes the human form to any colour-capable writer.
 pub fn write_human(
     w: &mut dyn termcolor::WriteColor,
@@ -76,12 +85,70 @@ pub fn write_human(
     problems: &[Problem],
 ) -> std::io::Result<()> {
     let file = SimpleFile::new(source.name, source.text);
+    let index = LineIndex::new(source.text);
     let config = term::Config::default();
-    for p in problems {
-        let d = to_codespan(source.text, p);
-        term::emit(w, &config, &file, &d).map_err(|e| std::io::Error::other(e.to_string()))?;
+    for p in problems.iter().take(MAX_HUMAN) {
+        let r = clamp(source.text, p.span.range());
+        let line = index.line_range(r.start);
+        let long = line.len() > LONG_LINE
+            || p.secondary.iter().any(|(s, _)| {
+                index.line_range(clamp(source.text, s.range()).start).len() > LONG_LINE
+            });
+        if long {
+            write_excerpt(w, source, &index, p)?;
+        } else {
+            let d = to_codespan(source.text, p);
+            term::emit(w, &config, &file, &d).map_err(|e| std::io::Error::other(e.to_string()))?;
+        }
+    }
+    if problems.len() > MAX_HUMAN {
+        writeln!(
+            w,
+            "note: {} more diagnostics for `{}` not shown (`--format json` lists every one)\n",
+            problems.len() - MAX_HUMAN,
+            source.name
+        )?;
     }
     Ok(())
+}
+
+/// A diagnostic whose line is too long to print: location, an excerpt of about 80
+/// characters around the primary label with a caret, and the notes.
+fn write_excerpt(
+    w: &mut dyn termcolor::WriteColor,
+    source: Source<'_>,
+    index: &LineIndex,
+    p: &Problem,
+) -> std::io::Result<()> {
+    let text = source.text;
+    let r = clamp(text, p.span.range());
+    let (line, column) = index.line_column(r.start);
+    let line_range = index.line_range(r.start);
+    let from = floor_boundary(text, r.start.saturating_sub(40).max(line_range.start));
+    let to = ceil_boundary(text, (r.end.max(r.start + 1) + 40).min(line_range.end));
+    let before = if from > line_range.start { "…" } else { "" };
+    let after = if to < line_range.end { "…" } else { "" };
+    let excerpt: String = text[from..to]
+        .chars()
+        .map(|c| if c == '\t' { ' ' } else { c })
+        .collect();
+    let pad = before.chars().count() + text[from..r.start].chars().count();
+    let width = text[r.start..r.end.min(to)].chars().count().max(1);
+    let kind = p.severity.as_str();
+    writeln!(w, "{kind}[{}]: {}", p.code, p.message)?;
+    writeln!(w, "  ┌─ {}:{line}:{column}", source.name)?;
+    writeln!(w, "  │ {before}{excerpt}{after}")?;
+    writeln!(
+        w,
+        "  │ {}{} {}",
+        " ".repeat(pad),
+        "^".repeat(width),
+        p.label
+    )?;
+    for n in &p.notes {
+        writeln!(w, "  = {n}")?;
+    }
+    writeln!(w)
 }
 
 /// The codespan-reporting diagnostic of one problem.
@@ -102,8 +169,12 @@ pub fn to_codespan(text: &str, p: &Problem) -> Diagnostic<()> {
 
 /// The JSON object of one problem.
 pub fn to_json(source: Source<'_>, p: &Problem) -> serde_json::Value {
+    json_with(source, &LineIndex::new(source.text), p)
+}
+
+fn json_with(source: Source<'_>, index: &LineIndex, p: &Problem) -> serde_json::Value {
     let r = clamp(source.text, p.span.range());
-    let (line, column) = line_column(source.text, r.start);
+    let (line, column) = index.line_column(r.start);
     serde_json::json!({
         "file": source.name,
         "severity": p.severity.as_str(),
@@ -118,11 +189,13 @@ pub fn to_json(source: Source<'_>, p: &Problem) -> serde_json::Value {
     })
 }
 
-/// All problems as JSON lines (each ending with a newline).
+/// All problems as JSON lines (each ending with a newline). The text is indexed once, so
+/// this is linear in the text plus the problems, however many there are.
 pub fn json_lines(source: Source<'_>, problems: &[Problem]) -> String {
+    let index = LineIndex::new(source.text);
     let mut s = String::new();
     for p in problems {
-        s.push_str(&to_json(source, p).to_string());
+        s.push_str(&json_with(source, &index, p).to_string());
         s.push('\n');
     }
     s
@@ -130,11 +203,70 @@ pub fn json_lines(source: Source<'_>, problems: &[Problem]) -> String {
 
 /// 1-based line and column (in characters) of byte offset `at` (clamped into the text).
 pub fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let at = floor_boundary(text, at.min(text.len()));
-    let before = &text[..at];
-    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, text[line_start..at].chars().count() + 1)
+    LineIndex::new(text).line_column(at)
+}
+
+/// Line starts and character counts of a text, built in one pass, so that the location of
+/// each of many diagnostics costs a binary search and at most [`CHUNK`] bytes of counting,
+/// not a scan from the start of the file (which made 40 000 diagnostics take 35 s).
+struct LineIndex<'a> {
+    text: &'a str,
+    line_starts: Vec<usize>,
+    /// `(byte, chars before it)` at every [`CHUNK`] bytes (moved back to a char boundary).
+    checkpoints: Vec<(usize, usize)>,
+}
+
+const CHUNK: usize = 1024;
+
+impl<'a> LineIndex<'a> {
+    fn new(text: &'a str) -> LineIndex<'a> {
+        let mut line_starts = vec![0];
+        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        let mut checkpoints = Vec::with_capacity(text.len() / CHUNK + 1);
+        let (mut at, mut chars) = (0, 0);
+        for k in 0..=text.len() / CHUNK {
+            let next = floor_boundary(text, (k * CHUNK).min(text.len()));
+            chars += text[at..next].chars().count();
+            at = next;
+            checkpoints.push((at, chars));
+        }
+        LineIndex {
+            text,
+            line_starts,
+            checkpoints,
+        }
+    }
+
+    /// Characters before byte `at` (a char boundary).
+    fn chars_before(&self, at: usize) -> usize {
+        let (from, chars) = self.checkpoints[(at / CHUNK).min(self.checkpoints.len() - 1)];
+        let from = from.min(at);
+        chars + self.text[from..at].chars().count()
+    }
+
+    /// Index (0-based) of the line holding byte `at`.
+    fn line_of(&self, at: usize) -> usize {
+        self.line_starts.partition_point(|&s| s <= at) - 1
+    }
+
+    /// The byte range of the line holding `at`, newline excluded.
+    fn line_range(&self, at: usize) -> Range<usize> {
+        let at = at.min(self.text.len());
+        let l = self.line_of(at);
+        let start = self.line_starts[l];
+        let end = self
+            .line_starts
+            .get(l + 1)
+            .map_or(self.text.len(), |&next| next - 1);
+        start..end
+    }
+
+    fn line_column(&self, at: usize) -> (usize, usize) {
+        let at = floor_boundary(self.text, at.min(self.text.len()));
+        let l = self.line_of(at);
+        let start = self.line_starts[l];
+        (l + 1, self.chars_before(at) - self.chars_before(start) + 1)
+    }
 }
 
 /// A byte range inside the text, on character boundaries, with `start <= end`.
@@ -202,6 +334,65 @@ mod tests {
         assert_eq!(v["column"], 3);
         assert_eq!(v["start"], 13);
         assert!(v["notes"].is_array());
+    }
+
+    #[test]
+    fn many_diagnostics_on_long_lines_stay_fast_and_short() {
+        for sep in [" ", "\n"] {
+            let text = format!(
+                "selector {{ {} }}",
+                format!("exploration(tau = 0){sep}").repeat(40_000)
+            );
+            let ps = bt_grammar::parse_and_check(&text).unwrap_err();
+            assert!(ps.len() >= 40_000);
+            let t = std::time::Instant::now();
+            let json = json_lines(src(&text), &ps);
+            let human = render_human(src(&text), &ps);
+            assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
+            assert_eq!(json.lines().count(), ps.len());
+            assert!(human.len() < 100_000, "{}", human.len());
+            assert!(
+                human.contains("more diagnostics"),
+                "{}",
+                &human[human.len() - 200..]
+            );
+            // The last diagnostic's location agrees with the one-off computation.
+            let last = ps.last().unwrap();
+            let v: serde_json::Value = serde_json::from_str(json.lines().last().unwrap()).unwrap();
+            let (l, c) = line_column_slow(&text, last.span.start);
+            assert_eq!(
+                (v["line"].as_u64(), v["column"].as_u64()),
+                (Some(l as u64), Some(c as u64))
+            );
+        }
+    }
+
+    fn line_column_slow(text: &str, at: usize) -> (usize, usize) {
+        let before = &text[..at];
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        (
+            before.matches('\n').count() + 1,
+            text[line_start..at].chars().count() + 1,
+        )
+    }
+
+    #[test]
+    fn index_agrees_with_a_plain_count() {
+        let text = "é\n".repeat(700) + &"aé€😀".repeat(900) + "\nxyz";
+        let idx = LineIndex::new(&text);
+        for at in (0..=text.len()).filter(|&i| text.is_char_boundary(i)) {
+            assert_eq!(idx.line_column(at), line_column_slow(&text, at), "{at}");
+        }
+    }
+
+    #[test]
+    fn long_lines_are_shown_as_an_excerpt() {
+        let text = format!("selector {{ {}exploration(tau = 0) }}", "stop ".repeat(200));
+        let ps = bt_grammar::parse_and_check(&text).unwrap_err();
+        let out = render_human(src(&text), &ps);
+        assert!(out.contains("t.bt:1:1030"), "{out}");
+        assert!(out.contains("stop stop exploration(tau = 0) }"), "{out}");
+        assert!(out.lines().all(|l| l.chars().count() < 200), "{out}");
     }
 
     #[test]
