@@ -338,11 +338,10 @@ impl Checker {
     fn value(&mut self, spec: &crate::catalogue::ParamSpec, p: &SParam) -> Option<Value> {
         let span = p.value_span;
         let name = spec.name;
-        let domain = describe_domain(spec.ty);
         let err = |code: &'static str, msg: String, label: &str| {
             Problem::error(code, span, msg)
                 .with_label(label.to_string())
-                .with_note(format!("`{name}` takes {domain}"))
+                .with_note(format!("`{name}` takes {}", describe_domain(spec.ty)))
         };
         let result = match (&p.value, spec.ty) {
             (SValue::Word(w), ParamType::Signal { any_allowed }) if w == "any" => {

@@ -193,13 +193,22 @@ struct Reader<'a> {
     misindented: Option<(ControlKind, Span, Span)>,
 }
 
-/// Width of the indentation of the line holding byte `at`, and whether only whitespace
-/// precedes `at` on that line.
-fn indentation(src: &str, at: usize) -> (usize, bool) {
+/// Width of the indentation of the line holding byte `at`.
+fn indentation(src: &str, at: usize) -> usize {
     let line_start = src[..at].rfind('\n').map_or(0, |i| i + 1);
     let line = &src[line_start..at];
-    let width = line.len() - line.trim_start_matches([' ', '\t']).len();
-    (width, width == line.len())
+    line.len() - line.trim_start_matches([' ', '\t']).len()
+}
+
+/// The indentation before byte `at` if only spaces and tabs precede it on its line (found
+/// by scanning back over those alone).
+fn own_line_indent(src: &str, at: usize) -> Option<usize> {
+    let b = src.as_bytes();
+    let mut i = at;
+    while i > 0 && matches!(b[i - 1], b' ' | b'\t') {
+        i -= 1;
+    }
+    (i == 0 || b[i - 1] == b'\n').then_some(at - i)
 }
 
 impl<'a> Reader<'a> {
@@ -316,10 +325,14 @@ impl<'a> Reader<'a> {
             match t.tok {
                 Tok::RBrace => {
                     self.bump();
-                    let (open_indent, _) = indentation(self.src, keyword.start);
-                    let (close_indent, own_line) = indentation(self.src, t.span.start);
-                    if own_line && close_indent < open_indent && self.misindented.is_none() {
-                        self.misindented = Some((kind, keyword, t.span));
+                    // Only a `}` alone at the start of its line says something about
+                    // indentation; checking that first keeps this linear on long lines.
+                    if self.misindented.is_none() {
+                        if let Some(close_indent) = own_line_indent(self.src, t.span.start) {
+                            if close_indent < indentation(self.src, keyword.start) {
+                                self.misindented = Some((kind, keyword, t.span));
+                            }
+                        }
                     }
                     return Ok(());
                 }
@@ -612,6 +625,14 @@ mod tests {
             accepted += pest_ok as usize;
         }
         assert!(accepted > 1000, "{accepted}");
+    }
+
+    #[test]
+    fn a_long_line_of_closed_nodes_is_diagnosed_in_linear_time() {
+        let src = format!("selector {{ {} (", "sequence { stop } ".repeat(100_000));
+        let t = std::time::Instant::now();
+        assert!(diagnose(&src).is_some());
+        assert!(t.elapsed().as_secs() < 5, "{:?}", t.elapsed());
     }
 
     #[test]
