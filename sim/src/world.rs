@@ -549,7 +549,12 @@ impl World {
                 continue;
             }
             let (cx, cy) = (self.x[k], self.y[k]);
-            let t = (((cx - ax) * ex + (cy - ay) * ey) / len2).clamp(0.0, 1.0);
+            // A disc whose closest point on the segment is an end point touches neither
+            // end's body, so it cannot reach the segment either.
+            let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
+            if t <= 0.0 || t >= 1.0 {
+                continue;
+            }
             let px = ax + t * ex - cx;
             let py = ay + t * ey - cy;
             if px * px + py * py < rr {
