@@ -281,8 +281,9 @@ pub fn control_returns(
             reachable = c.contains(go_on);
         }
     }
-    if reachable && !children.is_empty() {
-        // Every child was reached and moved on: the end of the body.
+    if reachable {
+        // Every child was reached and moved on — or there is none (only in trees built
+        // without the checker): the end of the body, as the interpreter's loop.
         let all = if kind == ControlKind::SelectorStar && profile.selector_star_all_fail_succeeds {
             ReturnSet::S
         } else {
@@ -721,6 +722,25 @@ mod tests {
         assert!(!a.node(3).outcome_matters);
         let a = analyse(src, Profile::paper());
         assert!(a.node(3).outcome_matters);
+    }
+
+    #[test]
+    fn empty_control_nodes_return_their_end_of_body_status() {
+        // Not a checked tree, but the analysis must still describe what runs.
+        let empty = |k| bt_grammar::Node::control(k, vec![]);
+        for (k, paper, automode) in [
+            (ControlKind::Sequence, S, S),
+            (ControlKind::SequenceStar, S, S),
+            (ControlKind::Selector, F, F),
+            (ControlKind::SelectorStar, F, S),
+        ] {
+            let t = Tree::new(empty(k));
+            assert_eq!(Analysis::new(&t, &Profile::paper()).root_returns(), paper);
+            assert_eq!(
+                Analysis::new(&t, &Profile::automode()).root_returns(),
+                automode
+            );
+        }
     }
 
     #[test]

@@ -141,7 +141,9 @@ fn rewrite(
         }
     }
     if kept.is_empty() {
-        return None;
+        // Only a node that had no children (a tree built without the checker): keep it,
+        // it returns its end-of-body status like any other.
+        return Some(n.clone());
     }
     Some(Node {
         kind: NodeKind::Control {
