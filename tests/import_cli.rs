@@ -249,3 +249,19 @@ fn unreadable_input_is_a_usage_error() {
     let out = btc(&["import", "--from", "yaml", "x"], b"");
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn bytes_that_are_not_text_are_rejected_with_a_diagnostic() {
+    let out = btc(
+        &["import", "--from", "automode", "--format", "json", "-"],
+        b"--nroot 0 \xff\xfe",
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(stdout(&out).lines().next().expect("line")).expect("json");
+    assert_eq!(v["code"], "invalid-utf8");
+    assert_eq!(v["start"], 10);
+    let out = btc(&["import", "--from", "btcpp", "-"], b"<root>\xff</root>");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("invalid-utf8"), "{}", stderr(&out));
+}
