@@ -156,9 +156,11 @@ fn take_trailing_options(args: &mut Args) -> Result<(), String> {
                     args.format = match value.as_str() {
                         "human" => FormatArg::Human,
                         "json" => FormatArg::Json,
-                        other => return Err(format!(
+                        other => {
+                            return Err(format!(
                             "invalid value `{other}` for `--format` (possible values: human, json)"
-                        )),
+                        ))
+                        }
                     };
                 } else {
                     args.output = Some(PathBuf::from(value));
