@@ -136,11 +136,20 @@ impl JitEngine {
     }
 }
 
-impl TickEngine for JitEngine {
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        if !self.compiled_for(program) {
-            return Interpreter.tick_root(program, robot);
-        }
+impl JitEngine {
+    /// Binds the engine to `program` after checking once that it is the program compiled
+    /// (`None` otherwise). The borrow keeps `program` alive and unchanged (a `Program` is
+    /// immutable), so the bound engine recognises it by address on every tick, at no cost,
+    /// whoever owns it.
+    pub fn bind<'p>(self: &Arc<Self>, program: &'p Program) -> Option<BoundJit<'p>> {
+        self.compiled_for(program).then(|| BoundJit {
+            engine: Arc::clone(self),
+            program,
+        })
+    }
+
+    /// Runs the compiled code; `program` must be equal to the compiled one.
+    fn run(&self, program: &Program, robot: &mut Robot) -> Status {
         if robot.memory_slots().len() == program.memory_slots() as usize {
             // The usual case (`Robot::control_step` has sized the robot to `program`):
             // call the code directly. Leaf indices need no such check, the ABI functions
@@ -154,6 +163,44 @@ impl TickEngine for JitEngine {
         } else {
             // SAFETY: as above; `run_compiled` first sizes the robot to `program`.
             unsafe { abi::run_compiled(self.tick, program, robot) }
+        }
+    }
+}
+
+impl TickEngine for JitEngine {
+    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+        if self.compiled_for(program) {
+            self.run(program, robot)
+        } else {
+            Interpreter.tick_root(program, robot)
+        }
+    }
+    fn name(&self) -> &'static str {
+        "jit"
+    }
+}
+
+/// A [`JitEngine`] bound to a borrowed program it was checked against
+/// ([`JitEngine::bind`]): ticks given that program (by address) run the compiled code with
+/// no per-tick check; any other program is handled as by [`JitEngine`] itself.
+#[derive(Clone)]
+pub struct BoundJit<'p> {
+    engine: Arc<JitEngine>,
+    program: &'p Program,
+}
+
+impl BoundJit<'_> {
+    pub fn engine(&self) -> &JitEngine {
+        &self.engine
+    }
+}
+
+impl TickEngine for BoundJit<'_> {
+    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+        if std::ptr::eq(program, self.program) {
+            self.engine.run(program, robot)
+        } else {
+            self.engine.tick_root(program, robot)
         }
     }
     fn name(&self) -> &'static str {
@@ -809,6 +856,29 @@ mod tests {
         assert_eq!(r.last_status(), Status::Failure);
         // An equal program (a clone) runs the compiled code.
         assert!(a.compiled_for(&a.program().clone()));
+    }
+
+    #[test]
+    fn a_bound_engine_runs_the_callers_program() {
+        let tree = bt_grammar::parse_and_check(
+            "sequence* { fixed_probability(beta = 0.5) exploration(tau = 4) }",
+        )
+        .expect("valid");
+        let program = Program::new(&tree, Profile::paper());
+        let e = Arc::new(compile(&program).expect("compiles"));
+        let other = Program::new(&tree, Profile::automode());
+        assert!(e.bind(&other).is_none());
+        let bound = e.bind(&program).expect("same program");
+        assert_eq!(bound.name(), "jit");
+        let mut a = Robot::new(&program, 0, 3);
+        let mut b = Robot::new(&program, 0, 3);
+        let mut world = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..500 {
+            let s = random_sensors(&mut world, 0);
+            let x = a.control_step(&program, &Interpreter, &s);
+            let y = b.control_step(&program, &bound, &s);
+            assert_eq!(x, y);
+        }
     }
 
     #[test]
