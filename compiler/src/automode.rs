@@ -47,8 +47,9 @@
 //!
 //! - `import(export(t))` is `t` for every checked tree `t`, reals bit for bit: reals are
 //!   written in Rust's shortest round-trip form without exponent, which `strtod` reads back
-//!   exactly. (AutoMoDe itself truncates `att`, `rep`, `dmin` to integers when it runs the
-//!   tree; that is the `automode` profile's business, not the format's.)
+//!   exactly. AutoMoDe itself truncates `att`, `rep` and `dmin` to integers when it runs
+//!   the tree; the line keeps the real, and [`truncation_warnings`] says which values the
+//!   original toolchain will run differently (`btc export` prints them).
 //! - Every action is written with `--p{id} 0`, the module's own success probability:
 //!   AutoMoDe requires it for exploration, stop, grouping and isolation and ignores it for
 //!   the others. btc's exploration and stop never succeed by themselves, so an imported
