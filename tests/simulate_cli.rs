@@ -48,9 +48,47 @@ fn same_bits_with_one_and_two_threads() {
         assert_eq!(l["mission"], "marker-aggregation");
         assert_eq!(l["noise"], "design");
         assert_eq!(l["profile"], "paper");
-        assert_eq!(l["engine"], "interp");
+        // The default engine (interp, or jit once the compiler provides it).
+        assert!(["interp", "jit"].contains(&l["engine"].as_str().expect("engine")));
         assert_eq!(l["file"], "examples/marker-aggregation.bt");
         assert!(l["objective"].as_f64().expect("number") >= 0.0);
+    }
+}
+
+/// Every engine gives the same objectives (the runtime's invariant), seen end to end.
+#[test]
+fn engines_agree_end_to_end() {
+    let objectives = |engine: &str| -> Option<Vec<f64>> {
+        let out = btc()
+            .args([
+                "simulate",
+                "examples/stop.bt",
+                "--mission",
+                "stop",
+                "--runs",
+                "3",
+            ])
+            .args(["--ticks", "600", "--json", "--engine", engine])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("btc runs");
+        if !out.status.success() {
+            return None;
+        }
+        let text = String::from_utf8(out.stdout).expect("utf-8");
+        Some(
+            text.lines()
+                .map(|l| {
+                    let v: serde_json::Value = serde_json::from_str(l).expect("JSON");
+                    v["objective"].as_f64().expect("number")
+                })
+                .collect(),
+        )
+    };
+    let interp = objectives("interp").expect("the interpreter is always available");
+    assert_eq!(interp.len(), 3);
+    if let Some(jit) = objectives("jit") {
+        assert_eq!(interp, jit);
     }
 }
 
