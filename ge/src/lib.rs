@@ -9,6 +9,24 @@
 //! the generational loop: `uniform_tree` initialisation, truncation 50 %, one-point
 //! crossover within the used codons, flip-per-codon mutation 0.01, population 100, 1 elite.
 //!
+//! Decisions (documented where PonyGE2 and the paper leave room):
+//! - codons are drawn in `0..=1000` (PonyGE2's `CODON_SIZE` is inclusive); no wrapping;
+//!   unit rules read a codon; `variable_onepoint` (PonyGE2's default); no genome-length
+//!   cap unless [`GeConfig::max_genome_length`] is set;
+//! - invalid parents are left out of truncation (PonyGE2 raises an exception when one
+//!   reaches crossover); `uniform_tree` re-draws derivations over the leaf limits;
+//! - fitness is the mean of 10 mission seeds, fresh each generation and shared by its
+//!   individuals; elites keep their fitness ([`SeedSchedule`]);
+//! - the budget counts distinct valid trees × seeds; an evaluator that keeps its own budget
+//!   of simulations actually run (bt-eval's cache) governs instead.
+//! - the mapping writes one space between the tokens of normal pest rules; the text is
+//!   parsed and checked once per distinct phenotype (memoised), so the hot mapping loop
+//!   needs no `parse_strict`: the tests prove it equivalent on 100 000 genomes.
+//!
+//! The grammar's choice structure sets the distribution of parameter values: with
+//! `real_0_1 = "1.00" | "0." d d`, half the derived `beta`s are 1.00 (`cargo run -p bt-ge
+//! --example derive` prints the shares).
+//!
 //! Architecture invariants:
 //! - GE derives from `bt.pest`; there is no second grammar. The tests map 100 000 random
 //!   genomes and require every valid text to be accepted by the strict pest rule and by

@@ -347,6 +347,11 @@ impl GeRun {
             return None;
         }
         let report = if self.started {
+            if self.population.len() < 2 {
+                // Nothing to breed from (e.g. a checkpoint with an empty population).
+                self.finished = true;
+                return None;
+            }
             self.generation += 1;
             self.next_generation(ev)
         } else {
@@ -966,6 +971,18 @@ mod tests {
         .unwrap();
         assert_eq!(seen, 4);
         assert_eq!(r.generations, 3);
+    }
+
+    #[test]
+    fn a_checkpoint_without_population_ends_cleanly() {
+        let ev = FnEvaluator(distinct_modules);
+        let mut r = GeRun::new(&small(1000), 3).unwrap();
+        r.step(&ev);
+        let mut ck = r.checkpoint();
+        ck.population.clear();
+        let mut r = GeRun::resume(&ck).unwrap();
+        assert!(r.step(&ev).is_none());
+        assert!(r.is_finished());
     }
 
     #[test]

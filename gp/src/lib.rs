@@ -7,6 +7,16 @@
 //! is the elitist generational loop: tournament of 3, crossover 0.8, mutation chain
 //! 0.05/0.1/0.5/0.5, population 25, 3 elites.
 //!
+//! Decisions (documented where DEAP and the paper leave room): heights 1–2 (DEAP's
+//! convention, root depth 0: Cedrata's three levels); grow trees put a control node at
+//! level 2 with probability ½; a leaf is an action or a condition ½–½, then a module
+//! uniform in its kind (GE's grammar does the same); the four mutations are applied
+//! independently in DEAP's order uniform → shrink → node replacement → ephemeral;
+//! crossover draws uniformly among the valid (point, point) pairs; offspring identical to
+//! their parent keep its fitness; fitness is the mean of 10 mission seeds, fresh each
+//! generation ([`SeedSchedule`]); the budget counts distinct changed trees × seeds, or the
+//! evaluator's own budget of simulations run when it keeps one.
+//!
 //! Architecture invariants:
 //! - Operators keep trees Cedrata-valid by construction: typed by level (root control
 //!   node, at most 3 levels, 1–3 children, level-3 nodes leaves), at most 4 actions and 4

@@ -355,6 +355,11 @@ impl GpRun {
             return None;
         }
         let report = if self.started {
+            if self.population.len() < 2 {
+                // Nothing to breed from (e.g. a checkpoint with an empty population).
+                self.finished = true;
+                return None;
+            }
             self.generation += 1;
             self.next_generation(ev)
         } else {
@@ -880,6 +885,18 @@ mod tests {
         })
         .unwrap();
         assert_eq!(r.generations, 3);
+    }
+
+    #[test]
+    fn a_checkpoint_without_population_ends_cleanly() {
+        let ev = FnEvaluator(distinct_modules);
+        let mut r = GpRun::new(&small(1000), 3).unwrap();
+        r.step(&ev);
+        let mut ck = r.checkpoint();
+        ck.population.clear();
+        let mut r = GpRun::resume(&ck).unwrap();
+        assert!(r.step(&ev).is_none());
+        assert!(r.is_finished());
     }
 
     #[test]
