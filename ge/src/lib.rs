@@ -5,7 +5,7 @@
 //! `grammar/src/bt.pest`, read with pest_meta and precompiled into a flat table;
 //! [`Grammar::map`] derives text from a genome (`codon mod choices`, leftmost first, no
 //! wrapping); the text is parsed and checked by `bt-grammar` into the [`bt_grammar::Tree`]
-//! that is simulated. [`run`] (or [`GeRun`] for step-by-step control and checkpoints) is
+//! that is simulated. [`run()`] (or [`GeRun`] for step-by-step control and checkpoints) is
 //! the generational loop: `uniform_tree` initialisation, truncation 50 %, one-point
 //! crossover within the used codons, flip-per-codon mutation 0.01, population 100, 1 elite.
 //!

@@ -3,7 +3,7 @@
 //!
 //! Individuals are checked trees ([`bt_grammar::Tree`]). [`gen`] draws half-and-half
 //! trees, [`ops`] holds one-point crossover and the uniform, shrink, node-replacement and
-//! ephemeral mutations, [`run`] (or [`GpRun`] for step-by-step control and checkpoints)
+//! ephemeral mutations, [`run()`] (or [`GpRun`] for step-by-step control and checkpoints)
 //! is the elitist generational loop: tournament of 3, crossover 0.8, mutation chain
 //! 0.05/0.1/0.5/0.5, population 25, 3 elites.
 //!
