@@ -192,7 +192,8 @@ fn report(name: &str, f: &Figures) {
 
 /// Instruction counting (`valgrind --tool=callgrind`, immune to other load on the
 /// machine): only `ticks` calls of `tick_root` per tree with one engine, after the same
-/// set-up (every tree compiled) for both. Two runs with different `ticks` give the
+/// set-up (every tree compiled) for both (`interp`, `jit`, or `jit-equal`: the JIT given
+/// an equal copy of its program, which it compares every tick). Two runs with different `ticks` give the
 /// instructions per tick by difference.
 fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
     let sensors = stub_sensors();
@@ -204,6 +205,9 @@ fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
         for _ in 0..ticks {
             if engine == "jit" {
                 black_box(e.tick_root(e.program(), &mut r));
+            } else if engine == "jit-equal" {
+                // An equal program at another address: compared on every tick.
+                black_box(e.tick_root(&p, &mut r));
             } else {
                 black_box(Interpreter.tick_root(e.program(), &mut r));
             }

@@ -12,68 +12,60 @@ pub const NAMES: [&str; 2] = ["interp", "jit"];
 /// The engine used when `--engine` is not given.
 pub const DEFAULT: &str = "jit";
 
-/// An engine ready to tick `program`. Compiled engines may keep code built for that
-/// program, so the engine is made per program.
-pub struct Engine {
+/// An engine ready to tick `program`. The JIT keeps code built for that program and
+/// borrows it (so that it recognises it by address, at no cost per tick), so the engine is
+/// made per program and lives no longer than it.
+pub struct Engine<'p> {
     name: &'static str,
-    inner: Box<dyn TickEngine>,
-    jit: Option<std::sync::Arc<bt_compiler::jit::JitEngine>>,
+    inner: Inner<'p>,
 }
 
-impl Engine {
+/// No trait object and no `Drop` that involves `'p`: an engine may be a temporary that is
+/// dropped after the program it borrows (as in `match select(…, &program) { … }` at the
+/// end of a closure).
+enum Inner<'p> {
+    Interp(Interpreter),
+    Jit(bt_compiler::jit::BoundJit<'p>),
+}
+
+impl Engine<'_> {
     /// The `--engine` value it was chosen by (`interp`, `jit`).
     pub fn name(&self) -> &'static str {
         self.name
     }
 
     pub fn tick_engine(&self) -> &dyn TickEngine {
-        self.inner.as_ref()
-    }
-
-    /// The program to run with this engine: the JIT's own copy of `program` (which it
-    /// recognises by address, at no cost per tick; given an equal program it compares it
-    /// first), or `program` itself for the interpreter.
-    #[allow(dead_code)]
-    pub fn program<'a>(&'a self, program: &'a Program) -> &'a Program {
-        self.jit.as_ref().map_or(program, |j| j.program())
+        match &self.inner {
+            Inner::Interp(i) => i,
+            Inner::Jit(j) => j,
+        }
     }
 }
 
 /// Picks the engine called `name` for `program`; the error message is for the user
 /// (exit code 2).
-pub fn select(name: &str, program: &Program) -> Result<Engine, String> {
+pub fn select<'p>(name: &str, program: &'p Program) -> Result<Engine<'p>, String> {
     match name {
         "interp" | "interpreter" => Ok(Engine {
             name: "interp",
-            inner: Box::new(Interpreter),
-            jit: None,
+            inner: Inner::Interp(Interpreter),
         }),
         "jit" => {
             let jit = std::sync::Arc::new(
                 bt_compiler::jit::compile(program)
                     .map_err(|e| format!("{e}; use `--engine interp`"))?,
             );
+            let bound = jit
+                .bind(program)
+                .ok_or("internal error: the JIT does not recognise the program it compiled")?;
             Ok(Engine {
                 name: "jit",
-                inner: Box::new(SharedJit(jit.clone())),
-                jit: Some(jit),
+                inner: Inner::Jit(bound),
             })
         }
         other => Err(format!(
             "unknown engine `{other}`; the engines are: {}",
             NAMES.join(", ")
         )),
-    }
-}
-
-/// The JIT engine shared between [`Engine::tick_engine`] and [`Engine::program`].
-struct SharedJit(std::sync::Arc<bt_compiler::jit::JitEngine>);
-
-impl TickEngine for SharedJit {
-    fn tick_root(&self, program: &Program, robot: &mut bt_runtime::Robot) -> bt_runtime::Status {
-        self.0.tick_root(program, robot)
-    }
-    fn name(&self) -> &'static str {
-        self.0.name()
     }
 }
