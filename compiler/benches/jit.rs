@@ -215,6 +215,24 @@ fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
     }
 }
 
+/// Instruction counting of whole simulations (`sim-interp`, `sim-jit`): the first 5 trees,
+/// one marker-aggregation run of `ticks` ticks each.
+fn only_sims(trees: &[Tree], profile: Profile, ticks: u32, engine: &str) {
+    for (i, t) in trees.iter().take(5).enumerate() {
+        let p = Program::new(t, profile);
+        let e = jit::compile(&p).expect("compiles");
+        let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, i as u64);
+        cfg.profile = profile;
+        cfg.ticks = ticks;
+        let r = if engine == "jit" {
+            run(e.program(), &e, &cfg)
+        } else {
+            run(&p, &Interpreter, &cfg)
+        };
+        black_box(r.expect("runs"));
+    }
+}
+
 fn main() {
     let n = env("BTC_BENCH_TREES", 100);
     let ticks = env("BTC_BENCH_TICKS", 200_000);
@@ -233,7 +251,11 @@ fn main() {
         } else {
             &trees
         };
-        only_ticks(set, profile, ticks, &only);
+        if let Some(engine) = only.strip_prefix("sim-") {
+            only_sims(set, profile, ticks as u32, engine);
+        } else {
+            only_ticks(set, profile, ticks, &only);
+        }
         return;
     }
 
