@@ -6,10 +6,9 @@ use bt_compiler::diagnostics::{self, Format, Source};
 use bt_grammar::{Problem, Span, Tree};
 use std::io::Read;
 
-/// A tree read and checked, with its source for later diagnostics.
+/// A tree read and checked, with the name to report it under.
 pub struct Loaded {
     pub name: String,
-    pub text: String,
     pub tree: Tree,
 }
 
@@ -19,15 +18,16 @@ pub fn read_text(path: &str, format: Format) -> Result<(String, String), u8> {
         let mut buf = Vec::new();
         if let Err(e) = std::io::stdin().read_to_end(&mut buf) {
             eprintln!("error: cannot read standard input: {e}");
-            return Err(super::REJECTED);
+            return Err(super::USAGE);
         }
         ("<stdin>".to_string(), buf)
     } else {
         match std::fs::read(path) {
             Ok(b) => (path.to_string(), b),
+            // A file that cannot be read is a usage error (exit 2), as in `btc check`.
             Err(e) => {
                 eprintln!("error: cannot read `{path}`: {e}");
-                return Err(super::REJECTED);
+                return Err(super::USAGE);
             }
         }
     };
@@ -61,7 +61,7 @@ pub fn read_text(path: &str, format: Format) -> Result<(String, String), u8> {
 pub fn load_tree(path: &str, format: Format) -> Result<Loaded, u8> {
     let (name, text) = read_text(path, format)?;
     match bt_grammar::parse_and_check(&text) {
-        Ok(tree) => Ok(Loaded { name, text, tree }),
+        Ok(tree) => Ok(Loaded { name, tree }),
         Err(problems) => {
             diagnostics::emit(
                 Source {

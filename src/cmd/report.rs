@@ -31,7 +31,14 @@ struct Loaded {
     log: DesignLog,
 }
 
+/// Most assessment runs per tree (the seed list is allocated up front).
+const MAX_ASSESS_RUNS: u64 = 1_000_000;
+
 pub fn run(args: Args) -> u8 {
+    if args.assess_runs > MAX_ASSESS_RUNS {
+        eprintln!("error: --assess-runs is at most {MAX_ASSESS_RUNS}");
+        return super::USAGE;
+    }
     let mut logs = Vec::new();
     for path in &args.logs {
         let text = match std::fs::read_to_string(path) {
@@ -131,7 +138,11 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
     };
     let profile = super::input::profile(&s.profile)?;
     let program = bt_runtime::Program::new(&tree, profile);
-    let seeds: Vec<u64> = (first_seed..first_seed + runs.max(1)).collect();
+    let Some(end) = first_seed.checked_add(runs.max(1)) else {
+        eprintln!("error: --assess-seed + --assess-runs overflows");
+        return Err(super::USAGE);
+    };
+    let seeds: Vec<u64> = (first_seed..end).collect();
     let mut means = [0.0; 2];
     for (k, noise) in [
         swarm_sim::NoiseModel::design(),

@@ -11,6 +11,9 @@ use super::input;
 use bt_compiler::diagnostics::{self, Format, Source};
 use std::time::Duration;
 
+/// Most runs per evaluation: a watch loop is interactive, and the seed list is allocated.
+const MAX_RUNS: u64 = 100_000;
+
 /// Arguments of `btc watch`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -74,12 +77,26 @@ pub fn run(args: Args) -> u8 {
     cfg.profile = profile;
     cfg.robots = args.robots;
     cfg.ticks = args.ticks;
-    let seeds: Vec<u64> = (args.seed..args.seed + args.runs).collect();
+    if args.runs > MAX_RUNS {
+        eprintln!("error: --runs is at most {MAX_RUNS} per evaluation");
+        return super::USAGE;
+    }
+    let Some(end) = args.seed.checked_add(args.runs) else {
+        eprintln!("error: --seed + --runs overflows");
+        return super::USAGE;
+    };
+    let seeds: Vec<u64> = (args.seed..end).collect();
 
     eprintln!(
         "watching {} ({} runs of {} on {} noise, {} profile); Ctrl-C to stop",
         args.file, args.runs, args.mission, args.noise, args.profile
     );
+    if std::fs::metadata(&args.file).is_err() {
+        eprintln!(
+            "note: `{}` does not exist yet; waiting for it to be saved",
+            args.file
+        );
+    }
     let mut last: Option<Vec<u8>> = None;
     let mut evaluations = 0u64;
     loop {
