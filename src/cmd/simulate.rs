@@ -53,6 +53,9 @@ pub struct Args {
     replay: Option<String>,
 }
 
+/// Most runs in one invocation: results are collected in memory, one row per run.
+const MAX_RUNS: u64 = 10_000_000;
+
 fn usage(msg: String) -> u8 {
     eprintln!("error: {msg}");
     super::USAGE
@@ -82,6 +85,9 @@ pub fn run(args: Args) -> u8 {
     }
     if args.robots > u16::MAX as usize {
         return usage(format!("--robots must be at most {}", u16::MAX));
+    }
+    if args.runs > MAX_RUNS {
+        return usage(format!("--runs is at most {MAX_RUNS}"));
     }
     let Some(last_seed) = args.seed.checked_add(args.runs - 1) else {
         return usage("--seed + --runs overflows".to_string());
