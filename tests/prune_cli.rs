@@ -13,12 +13,10 @@ fn btc(args: &[&str], stdin: Option<&str>) -> Output {
         .spawn()
         .expect("run btc");
     if let Some(text) = stdin {
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(text.as_bytes())
-            .expect("write stdin");
+        // btc may exit before reading (usage errors): a broken pipe is not a failure.
+        if let Some(mut pipe) = child.stdin.take() {
+            let _ = pipe.write_all(text.as_bytes());
+        }
     }
     drop(child.stdin.take());
     child.wait_with_output().expect("wait for btc")
