@@ -19,6 +19,10 @@ fn reports_time_and_size() {
     assert!(s.contains("bytes of machine code"), "{s}");
     assert!(s.contains("compiled in"), "{s}");
     assert!(s.contains("paper profile"), "{s}");
+    assert!(
+        s.contains("reads: proximity, ground, messages, random draws"),
+        "{s}"
+    );
 }
 
 #[test]

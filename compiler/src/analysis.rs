@@ -479,6 +479,21 @@ impl SensorNeeds {
         }
     }
 
+    /// The names of what is needed (`proximity`, `ground`, `neighbour count`, `messages`,
+    /// `random draws`), for reports.
+    pub fn names(&self) -> Vec<&'static str> {
+        [
+            (self.proximity, "proximity"),
+            (self.ground, "ground"),
+            (self.neighbour_count, "neighbour count"),
+            (self.messages, "messages"),
+            (self.random, "random draws"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect()
+    }
+
     /// The needs of the modules of `tree` that can be ticked.
     pub fn of_tree(tree: &Tree, analysis: &Analysis) -> SensorNeeds {
         let mut needs = SensorNeeds::default();
@@ -751,5 +766,6 @@ mod tests {
         let n = SensorNeeds::of_tree(&t, &a);
         assert!(n.proximity && n.random);
         assert!(!n.messages && !n.ground && !n.neighbour_count);
+        assert_eq!(n.names(), ["proximity", "random draws"]);
     }
 }

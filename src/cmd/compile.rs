@@ -60,15 +60,25 @@ pub fn run(args: Args) -> u8 {
             return super::REJECTED;
         }
     };
+    let reads = bt_compiler::analysis::SensorNeeds::of_tree(
+        &tree,
+        &bt_compiler::analysis::Analysis::new(&tree, &profile),
+    )
+    .names();
     let report = format!(
-        "{}: {} node{} ({} after pruning), {} bytes of machine code, compiled in {:.1} µs ({} profile)",
+        "{}: {} node{} ({} after pruning), {} bytes of machine code, compiled in {:.1} µs ({} profile); reads: {}",
         loaded.name,
         nodes,
         if nodes == 1 { "" } else { "s" },
         tree.root.size(),
         engine.code_size(),
         engine.compile_time().as_secs_f64() * 1e6,
-        profile.name
+        profile.name,
+        if reads.is_empty() {
+            "nothing".to_string()
+        } else {
+            reads.join(", ")
+        }
     );
     if args.emit == Some(Emit::Clif) {
         print!("{}", engine.clif());
