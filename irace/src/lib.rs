@@ -91,9 +91,11 @@
 //! R's random streams are not reproduced, so runs agree with R
 //! statistically, not run by run. Not implemented: `maxTime` mode,
 //! capping, dependent domains, post-selection (off by default in 3.5
-//! anyway), repair functions, and the target-runner/scenario-file plumbing
-//! (left to the command-line front end; [`Scenario::set_irace_option`]
-//! reads irace's option names). Where irace 3.5 has an apparent slip, we
+//! anyway), repair functions, testing. The command-line plumbing is here
+//! for `btc irace`: [`scenario_file`] reads scenario files and resolves
+//! irace's options (paths relative to the scenario file, as irace does),
+//! [`TargetRunner`] runs an external target runner with irace's protocol,
+//! several at once; [`random_search`] is the baseline with the same budget. Where irace 3.5 has an apparent slip, we
 //! follow the spec's intent and say so in the code: without
 //! `sampleInstances`, the elitist race's past instances are `1..next-1`
 //! (3.5 repeats entry `next`); log-scale back-transforms are clamped to the
@@ -104,19 +106,25 @@ pub mod elimination;
 pub mod expr;
 mod model;
 pub mod paramfile;
+pub mod random_search;
 pub mod replay;
 mod rng;
 mod run;
 pub mod scenario;
+pub mod scenario_file;
 pub mod space;
 pub mod stats;
+pub mod target_runner;
 
 pub use elimination::TestType;
 pub use expr::{Expr, ExprError};
+pub use random_search::random_search;
 pub use replay::{Record, Replay};
 pub use run::{
     Assignment, ConfigLog, Elite, EliteLog, EvalError, Evaluator, Irace, IraceError, IterationLog,
     Job, NoObserver, Observer, Progress, RunLog, RunResult,
 };
 pub use scenario::Scenario;
+pub use scenario_file::{OptionError, Options, Setup};
 pub use space::{Configuration, Domain, Parameter, ParameterSpace, SpaceError, Value};
+pub use target_runner::TargetRunner;
