@@ -114,6 +114,7 @@ pub mod mission;
 pub mod noise;
 pub mod rng;
 pub mod run;
+pub mod sensing;
 pub mod world;
 
 pub use arena::Arena;
@@ -123,4 +124,5 @@ pub use run::{
     place, run, run_batch, run_grid, run_traced, simulate, simulate_timed, Controller, Observer,
     PhaseTimes, RunConfig, RunResult, SimError, Trace, TraceRow, TreeController,
 };
+pub use sensing::Sensing;
 pub use world::World;

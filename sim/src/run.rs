@@ -6,6 +6,7 @@ use crate::arena::{Arena, ROBOT_RADIUS};
 use crate::mission::MissionKind;
 use crate::noise::NoiseModel;
 use crate::rng::{stream, stream_key, Purpose};
+use crate::sensing::Sensing;
 use crate::world::World;
 use bt_runtime::{Actuators, Profile, Program, RawSensors, Robot, TickEngine};
 use rand::Rng;
@@ -25,6 +26,9 @@ pub struct RunConfig {
     /// Multiplies the arena's apothem and the start positions (not the floor or the
     /// scoring areas): 1 for every mission, larger for benchmarks at constant density.
     pub arena_scale: f64,
+    /// Which sensors the simulator computes (default: all). A narrower mask must cover
+    /// everything the controller reads; it then changes no result, only the cost.
+    pub sensing: Sensing,
 }
 
 impl RunConfig {
@@ -38,6 +42,7 @@ impl RunConfig {
             robots: 20,
             ticks: 2500,
             arena_scale: 1.0,
+            sensing: Sensing::ALL,
         }
     }
 
@@ -219,6 +224,7 @@ fn simulate_impl<C: Controller, O: Observer, const TIMED: bool>(
     let poses = place(cfg)?;
     let mission = cfg.mission.mission();
     let mut world = World::new(cfg.arena(), cfg.noise, cfg.seed, &poses);
+    world.sensing = cfg.sensing;
     let mut scorer = mission.scorer(&cfg.profile, cfg.robots, cfg.ticks);
     scorer.start(&world.x, &world.y);
     observer.start(&world);

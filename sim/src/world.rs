@@ -13,6 +13,7 @@ use crate::arena::{Arena, INTERWHEEL, ROBOT_RADIUS, WALL_NORMALS};
 use crate::grid::Grid;
 use crate::noise::NoiseModel;
 use crate::rng::{loss_threshold, message_lost, stream, stream_key, Purpose};
+use crate::sensing::Sensing;
 use bt_runtime::{Actuators, RabPacket, RawSensors};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -122,6 +123,9 @@ pub struct World {
     pub signal: Vec<u8>,
     /// What each robot senses, refilled by [`World::sense`].
     pub sensors: Vec<RawSensors>,
+    /// Which sensors [`World::sense`] computes (default: all); a skipped sensor reads 0
+    /// plus its noise, and a skipped reception leaves the packets empty.
+    pub sensing: Sensing,
     grid: Grid,
     /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
     near_pairs: Vec<(u32, u32)>,
@@ -165,6 +169,7 @@ impl World {
             wheel_r: vec![0.0; n],
             signal: vec![0; n],
             sensors: vec![RawSensors::default(); n],
+            sensing: Sensing::ALL,
             grid: Grid::new(arena.circumradius(), RAB_RANGE + ROBOT_RADIUS + 0.015),
             near_pairs: Vec::new(),
             rab: Vec::new(),
@@ -423,9 +428,16 @@ impl World {
             self.sensors[i].packets.clear();
         }
         // One pass over the pairs within RAB range: message candidates (loss drawn first,
-        // it is cheap and drops 85 %), and proximity candidates.
+        // it is cheap and drops 85 %), and proximity candidates. Without reception the
+        // pass shrinks to the proximity reach (or the contact candidates); the grid visits
+        // the same pairs in the same order, so the contact list is the same.
         self.rab.clear();
         self.reach_pairs.clear();
+        let Sensing {
+            proximity,
+            ground,
+            messages,
+        } = self.sensing;
         {
             let (x, y) = (&self.x, &self.y);
             let key = self.loss_key;
@@ -435,33 +447,51 @@ impl World {
             let near = &mut self.near_pairs;
             let prox = &mut self.prox_dist;
             let rays = &self.rays;
-            self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
-                let d = d2.sqrt();
-                reach.push((i, j, d));
-                if d < NEAR {
-                    near.push((i, j));
-                }
-                if d >= RAB_RANGE {
-                    return;
-                }
-                if !message_lost(key, tick, i, j, th) {
-                    rab.push((j, i, d));
-                }
-                if !message_lost(key, tick, j, i, th) {
-                    rab.push((i, j, d));
-                }
-                if d < PROX_REACH {
-                    let (i, j) = (i as usize, j as usize);
-                    cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                    cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
-                }
-            });
+            if messages {
+                self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
+                    let d = d2.sqrt();
+                    reach.push((i, j, d));
+                    if d < NEAR {
+                        near.push((i, j));
+                    }
+                    if d >= RAB_RANGE {
+                        return;
+                    }
+                    if !message_lost(key, tick, i, j, th) {
+                        rab.push((j, i, d));
+                    }
+                    if !message_lost(key, tick, j, i, th) {
+                        rab.push((i, j, d));
+                    }
+                    if proximity && d < PROX_REACH {
+                        let (i, j) = (i as usize, j as usize);
+                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+                    }
+                });
+            } else {
+                let lim = if proximity {
+                    PROX_REACH.max(NEAR)
+                } else {
+                    NEAR
+                };
+                self.grid.for_each_pair(x, y, lim, |i, j, d2| {
+                    if d2 < NEAR * NEAR {
+                        near.push((i, j));
+                    }
+                    if proximity && d2 < PROX_REACH * PROX_REACH {
+                        let (i, j) = (i as usize, j as usize);
+                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+                    }
+                });
+            }
         }
         // Walls, only for robots whose rays can reach them.
         let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
         for i in 0..n {
             let (x, y) = (self.x[i], self.y[i]);
-            if x * x + y * y < wall_reach * wall_reach {
+            if !proximity || x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
             for k in 0..8 {
@@ -516,19 +546,34 @@ impl World {
             });
         }
         let (pn, gn) = (self.noise.proximity, self.noise.ground);
+        if messages {
+            for s in &mut self.sensors {
+                s.packets.sort_unstable_by_key(|p| p.sender);
+            }
+        }
+        if !proximity && !ground {
+            // The noise stream of these sensors is theirs alone: nothing to keep in step.
+            return;
+        }
         for i in 0..n {
             let sensors = &mut self.sensors[i];
-            sensors.packets.sort_unstable_by_key(|p| p.sender);
             let rng = &mut self.sensor_rng[i];
+            // A skipped sensor still takes its noise draws: proximity and ground share the
+            // robot's stream, so the other keeps exactly the draws it would have had.
             for k in 0..8 {
                 let v = proximity_value(self.prox_dist[i][k]);
                 sensors.proximity[k] = add_uniform(v, pn, rng);
             }
             let (c, s) = (self.cos[i], self.sin[i]);
             for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
-                let gx = self.x[i] + c * ox - s * oy;
-                let gy = self.y[i] + s * ox + c * oy;
-                sensors.ground[k] = add_uniform(floor(gx, gy), gn, rng);
+                let g = if ground {
+                    let gx = self.x[i] + c * ox - s * oy;
+                    let gy = self.y[i] + s * ox + c * oy;
+                    floor(gx, gy)
+                } else {
+                    0.0
+                };
+                sensors.ground[k] = add_uniform(g, gn, rng);
             }
         }
     }
