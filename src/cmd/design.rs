@@ -291,9 +291,14 @@ impl Design {
         let engine_name = args.engine.clone();
         let simulator = ParEvaluator(move |tree: &Tree, seed: u64| {
             let program = Program::new(tree, profile);
+            // Only the sensors the tree's reachable modules read (same result, less work).
+            let cfg = RunConfig {
+                sensing: super::simulate::sensing(tree, &profile),
+                ..base.with_seed(seed)
+            };
             // The engine name was checked before the design started.
             match super::engine::select(&engine_name, &program) {
-                Ok(engine) => swarm_sim::run(&program, engine.tick_engine(), &base.with_seed(seed))
+                Ok(engine) => swarm_sim::run(&program, engine.tick_engine(), &cfg)
                     .map_or(f64::NEG_INFINITY, |r| r.objective),
                 Err(_) => f64::NEG_INFINITY,
             }

@@ -154,6 +154,7 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
         let mut cfg = swarm_sim::RunConfig::new(mission, first_seed);
         cfg.noise = noise;
         cfg.profile = profile;
+        cfg.sensing = super::simulate::sensing(&tree, &profile);
         if let Some(t) = s.ticks {
             cfg.ticks = t;
         }

@@ -114,6 +114,7 @@ pub fn run(args: Args) -> u8 {
         robots: args.robots,
         ticks: args.ticks,
         arena_scale: 1.0,
+        sensing: sensing(&loaded.tree, &profile),
     };
     let seeds: Vec<u64> = (args.seed..=last_seed).collect();
     let start = Instant::now();
@@ -260,4 +261,15 @@ mod tests {
         let s = summary(&[7.0]);
         assert_eq!((s.mean, s.median, s.sd), (7.0, 7.0, 0.0));
     }
+}
+
+/// The sensors the simulator must compute for `tree`: those its reachable modules read
+/// (skipping the others changes no result, only the cost).
+pub(crate) fn sensing(
+    tree: &bt_grammar::Tree,
+    profile: &bt_runtime::Profile,
+) -> swarm_sim::Sensing {
+    use bt_compiler::analysis::{Analysis, SensorNeeds};
+    let n = SensorNeeds::of_tree(tree, &Analysis::new(tree, profile));
+    swarm_sim::Sensing::new(n.proximity, n.ground, n.messages, n.neighbour_count)
 }
