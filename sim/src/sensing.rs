@@ -99,9 +99,9 @@ mod tests {
 
     #[test]
     fn program_mask_is_the_union_of_its_modules() {
-        assert_eq!(of("stop"), Sensing::NONE);
+        assert_eq!(of("sequence { stop }"), Sensing::NONE);
         assert_eq!(
-            of("exploration(tau = 5)"),
+            of("selector { exploration(tau = 5) }"),
             Sensing::new(true, false, false, false)
         );
         assert_eq!(
