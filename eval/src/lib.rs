@@ -30,6 +30,7 @@
 //! - Same jobs → same objectives, whatever the number of threads; the cache never changes
 //!   a value, only whether it is simulated again.
 
+pub mod budget;
 pub mod cache;
 pub mod cedrata;
 pub mod checkpoint;

@@ -38,7 +38,7 @@
 //!   is one batch per generation, so thread count cannot change the result.
 //! - The budget (simulation runs) is never exceeded.
 
-mod budget;
+use bt_eval::budget;
 pub mod grammar;
 pub mod mapper;
 pub mod ops;

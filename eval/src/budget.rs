@@ -1,4 +1,4 @@
-//! Paying for a generation's simulations out of the budget.
+//! Paying for a generation's simulations out of the budget (shared by GP and GE).
 //!
 //! Two accounts exist. The run counts the runs it *requests* (distinct trees × seeds). An
 //! evaluator may also keep a budget of simulations it actually *runs* (bt-eval's cache:
@@ -8,17 +8,12 @@
 //! budget is never exceeded: a batch that does not fit is cut to the trees that surely fit
 //! (every run assumed a miss), in the order given, and the run ends.
 
-use bt_eval::{Evaluator, Job};
+use crate::{Evaluator, Job};
 use bt_grammar::Tree;
 
 /// Evaluates `trees[..k]` on every seed, for the largest `k` the budget allows (all of
 /// them when it fits). Returns the objectives, tree-major, and `k`.
-pub(crate) fn pay(
-    ev: &dyn Evaluator,
-    trees: &[&Tree],
-    seeds: &[u64],
-    own_left: u64,
-) -> (Vec<f64>, usize) {
+pub fn pay(ev: &dyn Evaluator, trees: &[&Tree], seeds: &[u64], own_left: u64) -> (Vec<f64>, usize) {
     let s = seeds.len().max(1);
     let jobs = |k: usize| -> Vec<Job<'_>> {
         trees[..k]
@@ -54,7 +49,7 @@ pub(crate) fn pay(
 }
 
 /// Whether another evaluation of `seeds` runs can still be paid for.
-pub(crate) fn can_pay(ev: &dyn Evaluator, seeds: usize, own_left: u64) -> bool {
+pub fn can_pay(ev: &dyn Evaluator, seeds: usize, own_left: u64) -> bool {
     match ev.remaining() {
         Some(r) => r >= seeds as u64,
         None => own_left >= seeds as u64,
@@ -63,7 +58,7 @@ pub(crate) fn can_pay(ev: &dyn Evaluator, seeds: usize, own_left: u64) -> bool {
 
 /// The mean of a tree's objectives; NaN objectives or a short answer give the worst
 /// fitness, so a misbehaving evaluator cannot crash or stall the run.
-pub(crate) fn mean_objective(objs: Option<&[f64]>) -> f64 {
+pub fn mean_objective(objs: Option<&[f64]>) -> f64 {
     match objs {
         Some(o) if !o.is_empty() && o.iter().all(|v| !v.is_nan()) => {
             o.iter().sum::<f64>() / o.len() as f64
@@ -73,7 +68,7 @@ pub(crate) fn mean_objective(objs: Option<&[f64]>) -> f64 {
 }
 
 /// JSON has no infinity: the worst fitness is written `null` and read back as −∞.
-pub(crate) mod fitness_serde {
+pub mod fitness_serde {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -86,7 +81,7 @@ pub(crate) mod fitness_serde {
 }
 
 /// [`fitness_serde`] for a list of (key, fitness) pairs.
-pub(crate) mod pairs_serde {
+pub mod pairs_serde {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     pub fn serialize<K: Serialize, S: Serializer>(v: &[(K, f64)], s: S) -> Result<S::Ok, S::Error> {
