@@ -138,8 +138,12 @@ pub struct World {
     adj: Vec<(u32, f64)>,
     /// Per robot, per ray: closest hit distance this tick.
     prox_dist: Vec<[f64; 8]>,
+    /// cos and sin of `trig_of[i]`, the heading they were computed for: a heading that did
+    /// not change (straight motion, standing still, or between sensing and the next
+    /// tick's physics) reuses them instead of another `sin_cos`.
     cos: Vec<f64>,
     sin: Vec<f64>,
+    trig_of: Vec<f64>,
     /// Per robot, the 8 proximity rays' world-frame unit directions this tick.
     rays: Vec<[(f64, f64); 8]>,
     old_x: Vec<f64>,
@@ -177,8 +181,9 @@ impl World {
             adj_start: vec![0; n + 1],
             adj: Vec::new(),
             prox_dist: vec![[f64::INFINITY; 8]; n],
-            cos: vec![0.0; n],
-            sin: vec![0.0; n],
+            cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
+            sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
+            trig_of: poses.iter().map(|p| p.2).collect(),
             rays: vec![[(0.0, 0.0); 8]; n],
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
@@ -199,6 +204,20 @@ impl World {
 
     pub fn len(&self) -> usize {
         self.x.len()
+    }
+
+    /// sin and cos of robot i's heading, cached per heading (bit for bit what
+    /// `theta.sin_cos()` gives, since the cache is keyed by the heading's exact bits).
+    #[inline]
+    fn sin_cos(&mut self, i: usize) -> (f64, f64) {
+        let t = self.theta[i];
+        if t.to_bits() != self.trig_of[i].to_bits() {
+            let (s, c) = t.sin_cos();
+            self.sin[i] = s;
+            self.cos[i] = c;
+            self.trig_of[i] = t;
+        }
+        (self.sin[i], self.cos[i])
     }
 
     pub fn is_empty(&self) -> bool {
@@ -252,7 +271,7 @@ impl World {
         for i in 0..n {
             let v = 0.005 * (self.wheel_l[i] + self.wheel_r[i]); // cm/s → m/s, mean
             let w = 0.01 * (self.wheel_r[i] - self.wheel_l[i]) / INTERWHEEL;
-            let (s, c) = self.theta[i].sin_cos();
+            let (s, c) = self.sin_cos(i);
             targets.push((v * c, v * s, w));
             let body = (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt();
             vmax = vmax.max(v.abs()).max(body);
@@ -418,9 +437,7 @@ impl World {
         self.grid.build(&self.x, &self.y);
         self.near_pairs.clear();
         for i in 0..n {
-            let (s, c) = self.theta[i].sin_cos();
-            self.sin[i] = s;
-            self.cos[i] = c;
+            let (s, c) = self.sin_cos(i);
             for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
                 self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
             }
