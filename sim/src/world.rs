@@ -658,17 +658,55 @@ fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
 
 /// Cast robot `i`'s 8 proximity rays (world-frame directions `rays`) at robot `j`'s body,
 /// keeping the closest hits.
+///
+/// The rays are radial (their lines pass through i's centre), so a disc of radius r whose
+/// centre is D away can only meet rays within asin(r / D) of its bearing: at most 30° for
+/// robots that do not overlap (D ≥ 2r), less than the rays' 45° spacing. Only the two rays
+/// that bracket the bearing are therefore cast; the octant comes from signs and magnitudes
+/// of the bearing's coordinates in ray 0's frame (no `atan2`), and an error at an octant
+/// boundary still keeps the one ray that can be hit there. Closer centres (never seen in a
+/// valid world) cast all 8 rays.
 #[inline]
 fn cast_rays(i: usize, j: usize, x: &[f64], y: &[f64], rays: &[(f64, f64); 8], out: &mut [f64; 8]) {
-    for (k, &(ux, uy)) in rays.iter().enumerate() {
-        let ox = x[i] + PROX_RING * ux;
-        let oy = y[i] + PROX_RING * uy;
-        if let Some(t) = ray_disc(ox, oy, ux, uy, x[j], y[j], ROBOT_RADIUS, PROX_RANGE) {
+    let (xi, yi, xj, yj) = (x[i], y[i], x[j], y[j]);
+    let (dx, dy) = (xj - xi, yj - yi);
+    #[inline(always)]
+    fn cast(
+        k: usize,
+        xi: f64,
+        yi: f64,
+        xj: f64,
+        yj: f64,
+        rays: &[(f64, f64); 8],
+        out: &mut [f64; 8],
+    ) {
+        let k = k & 7;
+        let (ux, uy) = rays[k];
+        let ox = xi + PROX_RING * ux;
+        let oy = yi + PROX_RING * uy;
+        if let Some(t) = ray_disc(ox, oy, ux, uy, xj, yj, ROBOT_RADIUS, PROX_RANGE) {
             if t < out[k] {
                 out[k] = t;
             }
         }
     }
+    if dx * dx + dy * dy < (1.5 * ROBOT_RADIUS) * (1.5 * ROBOT_RADIUS) {
+        for k in 0..8 {
+            cast(k, xi, yi, xj, yj, rays, out);
+        }
+        return;
+    }
+    let (u0x, u0y) = rays[0];
+    let a = dx * u0x + dy * u0y; // along ray 0
+    let b = u0x * dy - u0y * dx; // 90° counter-clockwise of ray 0
+    let octant = match (b >= 0.0, a >= 0.0) {
+        (true, true) => usize::from(b >= a),
+        (true, false) => 2 + usize::from(b <= -a),
+        (false, false) => 4 + usize::from(-b >= -a),
+        (false, true) => 6 + usize::from(-b <= a),
+    };
+    cast(octant, xi, yi, xj, yj, rays, out);
+    cast(octant + 1, xi, yi, xj, yj, rays, out);
 }
 
 #[cfg(test)]
@@ -683,6 +721,39 @@ mod tests {
 
     fn grey(_: f64, _: f64) -> f64 {
         GREY
+    }
+
+    #[test]
+    fn two_bracketing_rays_find_every_hit_of_eight() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let dirs = PROX_ANGLES_DEG.map(|a: f64| (a.to_radians().cos(), a.to_radians().sin()));
+        let mut hits = 0;
+        for _ in 0..200_000 {
+            let th: f64 = rng.random_range(-7.0..7.0);
+            let d: f64 = rng.random_range(2.0 * ROBOT_RADIUS..PROX_REACH);
+            let phi: f64 = rng.random_range(-4.0..4.0);
+            let x = [0.3, 0.3 + d * phi.cos()];
+            let y = [-0.2, -0.2 + d * phi.sin()];
+            let (s, c) = th.sin_cos();
+            let rays = dirs.map(|(dc, ds)| (c * dc - s * ds, s * dc + c * ds));
+            let mut fast = [f64::INFINITY; 8];
+            cast_rays(0, 1, &x, &y, &rays, &mut fast);
+            let mut all = [f64::INFINITY; 8];
+            for (k, &(ux, uy)) in rays.iter().enumerate() {
+                let (ox, oy) = (x[0] + PROX_RING * ux, y[0] + PROX_RING * uy);
+                if let Some(t) = ray_disc(ox, oy, ux, uy, x[1], y[1], ROBOT_RADIUS, PROX_RANGE) {
+                    all[k] = t;
+                }
+            }
+            assert_eq!(
+                fast.map(f64::to_bits),
+                all.map(f64::to_bits),
+                "th {th} d {d} phi {phi}"
+            );
+            hits += all.iter().filter(|t| t.is_finite()).count();
+        }
+        assert!(hits > 50_000, "the geometries hit often: {hits}");
     }
 
     #[test]
