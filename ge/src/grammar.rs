@@ -713,7 +713,9 @@ mod tests {
         assert_eq!(g.choices_of("c_condition"), Some(7));
         assert_eq!(g.choices_of("nmin_nmax"), Some(11));
         assert_eq!(g.choices_of("digit"), Some(10));
-        assert_eq!(g.choices_of("int_1_100"), Some(3));
+        // One alternative per decade, so 100 is not a third of all derivations.
+        assert_eq!(g.choices_of("int_1_100"), Some(11));
+        assert_eq!(g.choices_of("real_1_5"), Some(41));
         // The permissive rules are not reached from `cedrata`.
         assert_eq!(g.choices_of("file"), None);
         assert_eq!(g.sep, " ");
@@ -732,7 +734,7 @@ mod tests {
             "{bnf}"
         );
         assert!(
-            bnf.contains("<signal> ::= \"1\" | \"2\" | \"3\" | \"4\" | \"5\" | \"6\""),
+            bnf.contains("<signal> ::= \"6\" | \"5\" | \"4\" | \"3\" | \"2\" | \"1\""),
             "{bnf}"
         );
         assert_eq!(bnf.matches("<c_root> ::=").count(), 1);
