@@ -555,6 +555,19 @@ impl Options {
         self.set.get(name).map(|(v, _)| v)
     }
 
+    /// An error of [`Scenario::validate`], placed at the line of the first option
+    /// it names.
+    fn blame(&self, message: String) -> OptionError {
+        let origin = message
+            .split(|c: char| !c.is_ascii_alphanumeric())
+            .find_map(|w| self.set.get(w).map(|(_, o)| o.clone()));
+        let m = format!("invalid scenario: {message}");
+        match origin {
+            Some(o) => OptionError::at(&o, m),
+            None => OptionError::plain(m),
+        }
+    }
+
     /// The path of a path option (or its default), made absolute by irace's
     /// rule; `None` when set to empty.
     fn path(&self, name: &str, default: &str, cwd: &Path) -> Option<(PathBuf, String, Origin)> {
@@ -623,6 +636,12 @@ impl Options {
                 Err(m) => return Err(OptionError::at(o, m)),
             }
         }
+        // Check the options before reading any file, blaming the line that set them.
+        let early = Scenario {
+            instances: usize::MAX,
+            ..scenario.clone()
+        };
+        early.validate().map_err(|m| self.blame(m))?;
         if scenario.max_experiments == 0 {
             return Err(OptionError::plain(
                 "no tuning budget: set 'maxExperiments' (--max-experiments N)",
@@ -743,9 +762,7 @@ impl Options {
                 ),
             ));
         }
-        scenario
-            .validate()
-            .map_err(|m| OptionError::plain(format!("invalid scenario: {m}")))?;
+        scenario.validate().map_err(|m| self.blame(m))?;
         Ok(Setup {
             scenario,
             space,
