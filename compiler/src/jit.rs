@@ -150,30 +150,37 @@ impl JitEngine {
     }
 
     /// Runs the compiled code; `program` must be equal to the compiled one.
+    #[inline]
     fn run(&self, program: &Program, robot: &mut Robot) -> Status {
-        if robot.memory_slots().len() == program.memory_slots() as usize {
-            // The usual case (`Robot::control_step` has sized the robot to `program`):
-            // call the code directly. Leaf indices need no such check, the ABI functions
-            // bounds-check them exactly as the interpreter's leaf ticks do.
-            // SAFETY: `tick` was compiled from a program equal to `program`; it writes
-            // only memory slots below `program.memory_slots()`, which `memory` holds.
-            unsafe {
-                let memory = abi::btc_memory(robot);
-                Status::from_u8((self.tick)(robot, program, memory))
-            }
+        // SAFETY: `tick` was compiled from a program equal to `program`; `run_compiled`
+        // sizes the robot's memory slots and module states to `program` (two length
+        // comparisons when, as usual, `Robot::control_step` already did), so every slot and
+        // state the code addresses exists.
+        unsafe { abi::run_compiled(self.tick, program, robot) }
+    }
+}
+
+impl JitEngine {
+    /// A program at another address than ours: compare it (rare, kept out of line so the
+    /// usual tick is a pointer comparison and a call).
+    #[cold]
+    #[inline(never)]
+    fn tick_other(&self, program: &Program, robot: &mut Robot) -> Status {
+        if same_program(program, &self.program) {
+            self.run(program, robot)
         } else {
-            // SAFETY: as above; `run_compiled` first sizes the robot to `program`.
-            unsafe { abi::run_compiled(self.tick, program, robot) }
+            Interpreter.tick_root(program, robot)
         }
     }
 }
 
 impl TickEngine for JitEngine {
+    #[inline]
     fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        if self.compiled_for(program) {
+        if std::ptr::eq(program, &self.program) {
             self.run(program, robot)
         } else {
-            Interpreter.tick_root(program, robot)
+            self.tick_other(program, robot)
         }
     }
     fn name(&self) -> &'static str {
@@ -197,6 +204,7 @@ impl BoundJit<'_> {
 }
 
 impl TickEngine for BoundJit<'_> {
+    #[inline]
     fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
         if std::ptr::eq(program, self.program) {
             self.engine.run(program, robot)
@@ -278,26 +286,28 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
     };
     let p = AbiParam::new(ptr);
     let u8p = AbiParam::new(types::I8).uext();
-    let leaf_sig = sig(&[p, p, AbiParam::new(types::I32)], u8p);
-    let ground_sig = sig(&[p], AbiParam::new(types::F64));
-    let bernoulli_sig = sig(&[p, AbiParam::new(types::F64)], u8p);
-    let receiving_sig = sig(&[p, u8p], u8p);
-    let tick_sig: Signature = sig(&[p, p, p], u8p);
+    let u32p = AbiParam::new(types::I32).uext();
+    let f64p = AbiParam::new(types::F64);
+    let sigs: [Signature; 9] = [
+        sig(&[p, p, p, u32p], u8p),          // exploration
+        sig(&[p, p, u32p, u32p, f64p], u8p), // grouping
+        sig(&[p, p, u32p, u32p, f64p], u8p), // isolation
+        sig(&[p, p, u8p, f64p, f64p], u8p),  // meeting
+        sig(&[p, p, p, u8p, u32p], u8p),     // acknowledgement
+        sig(&[p, p, f64p, u32p], u8p),       // neighborhood_count
+        sig(&[p, p, f64p, u32p], u8p),       // inverted_neighborhood_count
+        sig(&[p, u8p], u8p),                 // receiving_signal
+        sig(&[p], f64p),                     // draw
+    ];
+    let tick_sig: Signature = sig(&[p, p, p, p], u8p);
 
     let declare = |module: &mut JITModule, name: &str, s: &Signature| {
         module
             .declare_function(name, Linkage::Import, s)
             .map_err(|e| JitError::Codegen(e.to_string()))
     };
-    let sigs = [
-        &leaf_sig,
-        &leaf_sig,
-        &ground_sig,
-        &bernoulli_sig,
-        &receiving_sig,
-    ];
     let mut imports = Vec::with_capacity(IMPORT_NAMES.len());
-    for (name, s) in IMPORT_NAMES.iter().zip(sigs) {
+    for (name, s) in IMPORT_NAMES.iter().zip(&sigs) {
         imports.push(declare(&mut module, name, s)?);
     }
     let tick_id = module
@@ -324,12 +334,17 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
             robot: params[0],
             program_ptr: params[1],
             memory: params[2],
+            states: params[3],
             abi: Abi {
-                action_tick: refs[0],
-                condition_tick: refs[1],
-                ground_reading: refs[2],
-                bernoulli: refs[3],
-                receiving: refs[4],
+                exploration: refs[0],
+                grouping: refs[1],
+                isolation: refs[2],
+                meeting: refs[3],
+                acknowledgement: refs[4],
+                neighborhood_count: refs[5],
+                inverted_neighborhood_count: refs[6],
+                receiving_signal: refs[7],
+                draw: refs[8],
             },
         };
         let status = t.translate_node(Program::ROOT);
@@ -338,7 +353,8 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
         t.b.seal_all_blocks();
         t.b.finalize(module.target_config());
     }
-    let mut clif = String::from("; btc tick function: fn(robot, program, memory) -> status\n");
+    let mut clif =
+        String::from("; btc tick function: fn(robot, program, memory, states) -> status\n");
     for (i, name) in IMPORT_NAMES.iter().enumerate() {
         clif.push_str(&format!("; fn{i} = {name}\n"));
     }
@@ -355,7 +371,7 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
         .map_err(|e| JitError::Codegen(e.to_string()))?;
     let code = module.get_finalized_function(tick_id);
     // SAFETY: `code` is the function just defined with signature `tick_sig`, which is
-    // `CompiledTick`'s C ABI: (pointer, pointer, pointer) -> u8.
+    // `CompiledTick`'s C ABI: (pointer, pointer, pointer, pointer) -> u8.
     let tick: CompiledTick = unsafe { std::mem::transmute::<*const u8, CompiledTick>(code) };
     Ok(JitEngine {
         module: Some(module),
@@ -369,21 +385,30 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
 
 /// The ABI functions the compiled code calls, in the order of [`Abi`]'s fields (they are
 /// `fn0`… in the IR).
-const IMPORT_NAMES: [&str; 5] = [
-    "btc_action_tick",
-    "btc_condition_tick",
-    "btc_ground_reading",
-    "btc_bernoulli",
-    "btc_receiving",
+const IMPORT_NAMES: [&str; 9] = [
+    "btc_exploration",
+    "btc_grouping",
+    "btc_isolation",
+    "btc_meeting",
+    "btc_acknowledgement",
+    "btc_neighborhood_count",
+    "btc_inverted_neighborhood_count",
+    "btc_receiving_signal",
+    "btc_draw",
 ];
 
-/// The runtime functions the compiled code calls.
+/// The runtime functions the compiled code calls: one per module kind that needs the
+/// runtime, plus the draw of `bernoulli`.
 struct Abi {
-    action_tick: FuncRef,
-    condition_tick: FuncRef,
-    ground_reading: FuncRef,
-    bernoulli: FuncRef,
-    receiving: FuncRef,
+    exploration: FuncRef,
+    grouping: FuncRef,
+    isolation: FuncRef,
+    meeting: FuncRef,
+    acknowledgement: FuncRef,
+    neighborhood_count: FuncRef,
+    inverted_neighborhood_count: FuncRef,
+    receiving_signal: FuncRef,
+    draw: FuncRef,
 }
 
 /// A node's status while compiling: a constant when it is known at compile time.
@@ -400,6 +425,7 @@ struct FunctionTranslator<'a> {
     robot: Value,
     program_ptr: Value,
     memory: Value,
+    states: Value,
     abi: Abi,
 }
 
@@ -580,18 +606,73 @@ impl FunctionTranslator<'_> {
             .store(MemFlagsData::trusted(), v, self.memory, offset);
     }
 
-    /// An action: a call to the runtime's leaf tick. Its status is a constant when the
-    /// module can return one value only (exploration and stop run, emit_signal succeeds).
+    /// An action. `stop` and `emit_signal` are plain stores into the robot's output (at the
+    /// offsets of `bt_runtime::abi`); the others call their module's entry point with the
+    /// parameters as immediates. The status is a constant when the module can return one
+    /// value only (exploration and stop run, emit_signal succeeds).
     fn action(&mut self, leaf: u32) -> St {
-        let v = self.call_leaf(self.abi.action_tick, leaf);
-        match self.leaf_module(leaf) {
-            Some(m) => known(&m, self.program.profile()).map_or(St::Dyn(v), St::Known),
-            None => St::Dyn(v),
-        }
+        let Some(module) = self.leaf_module(leaf) else {
+            return St::Known(STATUS_FAILURE);
+        };
+        let v = match module {
+            Module::Stop => {
+                self.stop_wheels();
+                return St::Known(STATUS_RUNNING);
+            }
+            Module::EmitSignal { signal } => {
+                // AutoMoDe refuses signal 7; the program has already made it <= 6.
+                if signal < 7 {
+                    let s = self.b.ins().iconst(types::I8, signal as i64);
+                    self.store_robot(s, abi::OUT_SIGNAL_OFFSET);
+                }
+                self.stop_wheels();
+                return St::Known(STATUS_SUCCESS);
+            }
+            Module::Exploration { tau } => {
+                let state = self.state(leaf);
+                let tau = self.b.ins().iconst(types::I32, tau as i64);
+                self.call(
+                    self.abi.exploration,
+                    &[self.robot, self.program_ptr, state, tau],
+                )
+            }
+            Module::Grouping { nmin, nmax, alpha } | Module::Isolation { nmin, nmax, alpha } => {
+                let f = if matches!(module, Module::Grouping { .. }) {
+                    self.abi.grouping
+                } else {
+                    self.abi.isolation
+                };
+                let nmin = self.b.ins().iconst(types::I32, nmin as i64);
+                let nmax = self.b.ins().iconst(types::I32, nmax as i64);
+                let alpha = self.b.ins().f64const(alpha);
+                self.call(f, &[self.robot, self.program_ptr, nmin, nmax, alpha])
+            }
+            Module::Meeting {
+                signal,
+                dmin,
+                alpha,
+            } => {
+                let s = self.b.ins().iconst(types::I8, signal as i64);
+                let dmin = self.b.ins().f64const(dmin);
+                let alpha = self.b.ins().f64const(alpha);
+                let args = [self.robot, self.program_ptr, s, dmin, alpha];
+                self.call(self.abi.meeting, &args)
+            }
+            Module::Acknowledgement { signal, tmax } => {
+                let state = self.state(leaf);
+                let s = self.b.ins().iconst(types::I8, signal as i64);
+                let tmax = self.b.ins().iconst(types::I32, tmax as i64);
+                let args = [self.robot, self.program_ptr, state, s, tmax];
+                self.call(self.abi.acknowledgement, &args)
+            }
+            // Conditions are never actions (`Program` sorts them by `Module::is_action`).
+            _ => return St::Known(STATUS_FAILURE),
+        };
+        known(&module, self.program.profile()).map_or(St::Dyn(v), St::Known)
     }
 
-    /// A condition: floor, fixed-probability and receiving-signal conditions inlined; the
-    /// neighbour counts call the runtime.
+    /// A condition: floor and fixed-probability conditions inlined (a load, compares and at
+    /// most one draw); receiving-signal and the neighbour counts call their entry points.
     fn condition(&mut self, leaf: u32) -> St {
         let Some(module) = self.leaf_module(leaf) else {
             return St::Known(STATUS_FAILURE);
@@ -603,16 +684,28 @@ impl FunctionTranslator<'_> {
             Module::FixedProbability { beta } => self.bernoulli(beta),
             Module::ReceivingSignal { signal } => {
                 let s = self.b.ins().iconst(types::I8, signal as i64);
-                let call = self.b.ins().call(self.abi.receiving, &[self.robot, s]);
-                let r = self.b.inst_results(call)[0];
+                let r = self.call(self.abi.receiving_signal, &[self.robot, s]);
                 St::Dyn(self.b.ins().icmp_imm_u(IntCC::Equal, r, 0))
             }
-            _ => St::Dyn(self.call_leaf(self.abi.condition_tick, leaf)),
+            Module::NeighborhoodCount { eta, xi }
+            | Module::InvertedNeighborhoodCount { eta, xi } => {
+                let f = if matches!(module, Module::NeighborhoodCount { .. }) {
+                    self.abi.neighborhood_count
+                } else {
+                    self.abi.inverted_neighborhood_count
+                };
+                let eta = self.b.ins().f64const(eta);
+                let xi = self.b.ins().iconst(types::I32, xi as i64);
+                St::Dyn(self.call(f, &[self.robot, self.program_ptr, eta, xi]))
+            }
+            // Actions are never conditions.
+            _ => St::Known(STATUS_FAILURE),
         }
     }
 
-    /// `bernoulli(p)` as a status: constant (and no call: no draw) when `p <= 0`, NaN or
-    /// `p >= 1`, as `bt_runtime::modules::bernoulli`.
+    /// `bernoulli(p)` as a status, `bt_runtime::modules::bernoulli` unrolled for a constant
+    /// `p`: constant (and no draw) when `p >= 1`, `p <= 0` or NaN; else one `btc_draw`,
+    /// success iff the draw is below `p`.
     fn bernoulli(&mut self, p: f64) -> St {
         if p >= 1.0 {
             return St::Known(STATUS_SUCCESS);
@@ -620,22 +713,26 @@ impl FunctionTranslator<'_> {
         if p.is_nan() || p <= 0.0 {
             return St::Known(STATUS_FAILURE);
         }
-        let pv = self.b.ins().f64const(p);
-        let call = self.b.ins().call(self.abi.bernoulli, &[self.robot, pv]);
-        let r = self.b.inst_results(call)[0];
-        // 1 (true) → SUCCESS = 0, 0 (false) → FAILURE = 1.
-        St::Dyn(self.b.ins().icmp_imm_u(IntCC::Equal, r, 0))
+        let draw = self.call(self.abi.draw, &[self.robot]);
+        let below = self.fcmp(FloatCC::LessThan, draw, p);
+        // true → SUCCESS = 0, false → FAILURE = 1.
+        St::Dyn(self.b.ins().bxor_imm_u(below, 1))
     }
 
-    /// A floor condition: compare the filtered ground reading in IR (the thresholds of
-    /// `bt_runtime::modules::floor_matches`), then draw only if the floor matches.
+    /// A floor condition: load the filtered ground reading and compare it in IR (the
+    /// thresholds of `bt_runtime::modules::floor_matches`), then draw only if the floor
+    /// matches.
     fn floor(&mut self, module: &Module, beta: f64) -> St {
         if beta.is_nan() || beta <= 0.0 {
             // Never succeeds, and neither reading the floor nor bernoulli(0) has an effect.
             return St::Known(STATUS_FAILURE);
         }
-        let call = self.b.ins().call(self.abi.ground_reading, &[self.robot]);
-        let g = self.b.inst_results(call)[0];
+        let g = self.b.ins().load(
+            types::F64,
+            MemFlagsData::trusted(),
+            self.robot,
+            offset(abi::VIEW_GROUND_OFFSET),
+        );
         let matches = match module {
             Module::BlackFloor { .. } => self.fcmp(FloatCC::LessThanOrEqual, g, BLACK_FLOOR_MAX),
             Module::GreyFloor { .. } => {
@@ -663,20 +760,44 @@ impl FunctionTranslator<'_> {
         St::Dyn(self.b.block_params(join)[0])
     }
 
+    /// `Output::stop`: both wheels 0.0.
+    fn stop_wheels(&mut self) {
+        let zero = self.b.ins().f64const(0.0);
+        self.store_robot(zero, abi::OUT_LEFT_OFFSET);
+        self.store_robot(zero, abi::OUT_RIGHT_OFFSET);
+    }
+
+    fn store_robot(&mut self, v: Value, at: usize) {
+        self.b
+            .ins()
+            .store(MemFlagsData::trusted(), v, self.robot, offset(at));
+    }
+
+    /// The address of leaf `leaf`'s module state.
+    fn state(&mut self, leaf: u32) -> Value {
+        let at = (leaf as i64).saturating_mul(abi::LEAF_STATE_SIZE as i64);
+        self.b.ins().iadd_imm_u(self.states, at)
+    }
+
+    fn call(&mut self, f: FuncRef, args: &[Value]) -> Value {
+        let call = self.b.ins().call(f, args);
+        self.b.inst_results(call)[0]
+    }
+
     fn fcmp(&mut self, cc: FloatCC, x: Value, c: f64) -> Value {
         let c = self.b.ins().f64const(c);
         self.b.ins().fcmp(cc, x, c)
     }
 
-    fn call_leaf(&mut self, f: FuncRef, leaf: u32) -> Value {
-        let l = self.b.ins().iconst(types::I32, leaf as i64);
-        let call = self.b.ins().call(f, &[self.robot, self.program_ptr, l]);
-        self.b.inst_results(call)[0]
-    }
-
     fn leaf_module(&self, leaf: u32) -> Option<Module> {
         self.program.leaf(leaf).map(|l| l.module)
     }
+}
+
+/// A field offset of `bt_runtime::abi` as a cranelift immediate (they are a few hundred
+/// bytes at most).
+fn offset(at: usize) -> i32 {
+    i32::try_from(at).unwrap_or(i32::MAX)
 }
 
 /// The status that lets a control node go on to its next child.

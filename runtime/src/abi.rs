@@ -1,68 +1,95 @@
-//! The ABI that JIT-compiled trees call: a small table of `extern "C"` functions over raw
-//! pointers to [`Robot`] and [`Program`] (no generics, no Rust types beyond pointers and
+//! The ABI that JIT-compiled trees call: `extern "C"` functions over raw pointers to
+//! [`Robot`], [`Program`] and [`LeafState`], plus the byte offsets of the few robot fields
+//! compiled code reads and writes itself (no generics, no Rust types beyond pointers and
 //! scalars cross it).
 //!
 //! # The compiled tick function
 //! A compiled tree is a [`CompiledTick`]:
-//! `unsafe extern "C" fn(robot: *mut Robot, program: *const Program, memory: *mut u32) -> u8`.
-//! [`run_compiled`] calls it with `memory` = [`btc_memory`]`(robot)` and decodes the status.
+//! `unsafe extern "C" fn(robot: *mut Robot, program: *const Program, memory: *mut u32,
+//! states: *mut LeafState) -> u8`. [`run_compiled`] sizes the robot to the program, then
+//! calls it with `memory` = the robot's memory slots and `states` = its module states, and
+//! decodes the status.
 //!
 //! # Status bytes
 //! Every status crossing the ABI is a [`Status`] discriminant: [`STATUS_SUCCESS`] = 0,
 //! [`STATUS_FAILURE`] = 1, [`STATUS_RUNNING`] = 2. Boolean results are 0 (false) / 1 (true).
 //!
-//! # Memory slots
+//! # Memory slots and module states
 //! `memory` points at `program.memory_slots()` consecutive `u32` (C layout, native endian):
 //! slot k belongs to the k-th starred control node (`sequence*`, `selector*`) in pre-order
 //! (`Op::Control { memory_slot: Some(k), .. }`) and holds the index of the child it resumes
 //! at, 0 when it has no running child. Compiled code reads and writes them directly with
-//! the semantics of [`crate::interpreter`]. The pointer is valid for the duration of one
-//! tick (the robot must not be resized meanwhile).
+//! the semantics of [`crate::interpreter`]. `states` points at `program.leaves().len()`
+//! consecutive [`LeafState`]s, [`LEAF_STATE_SIZE`] bytes apart: leaf `i`'s state is at
+//! `states + i * LEAF_STATE_SIZE`. Both pointers are valid for the duration of one tick
+//! (the robot must not be resized meanwhile).
+//!
+//! # Fields compiled code touches directly (byte offsets from the robot pointer)
+//! Offsets are computed by the runtime with `std::mem::offset_of!`, so they are right for
+//! the Rust layout of the very build the JIT runs in (no `#[repr(C)]` is needed: the JIT
+//! emits code in the same process):
+//! - [`VIEW_GROUND_OFFSET`]: `f64`, the filtered ground reading 0.0 / 0.5 / 1.0 (read);
+//! - [`OUT_LEFT_OFFSET`], [`OUT_RIGHT_OFFSET`]: `f64`, this tick's wheel speeds (written);
+//! - [`OUT_SIGNAL_OFFSET`]: `u8`, this tick's signal (written).
 //!
 //! # Functions (register each with the JIT builder under its name, see [`symbols`])
+//! One entry point per module kind that needs the runtime, resolved at compile time: it
+//! takes the leaf's parameters as immediates (already typed and truncated by the
+//! [`Program`]) and, for the modules with state, the leaf's state pointer. None of them
+//! checks pointers or indices: the compiler has proven them (the program is bound at
+//! compile time and [`run_compiled`] sizes the robot). Each runs the interpreter's own
+//! module function ([`modules::action`] / [`modules::condition`]) on the same module value.
+//!
 //! | name | signature | does |
 //! |---|---|---|
-//! | `btc_action_tick` | `(robot: *mut Robot, program: *const Program, leaf: u32) -> u8` | ticks action leaf `leaf` (Failed → Succeeded → ControlStep) |
-//! | `btc_condition_tick` | `(robot: *mut Robot, program: *const Program, leaf: u32) -> u8` | verifies condition leaf `leaf`, status SUCCESS/FAILURE |
-//! | `btc_ground_reading` | `(robot: *const Robot) -> f64` | filtered ground reading 0.0 / 0.5 / 1.0 |
-//! | `btc_bernoulli` | `(robot: *mut Robot, p: f64) -> u8` | `Bernoulli(p)` on the robot's RNG (draw rule below) |
-//! | `btc_receiving` | `(robot: *const Robot, signal: u8) -> u8` | 1 if a buffered message matches `signal` (7 = any) |
-//! | `btc_neighbours` | `(robot: *const Robot) -> u32` | distinct senders heard this tick |
-//! | `btc_memory` | `(robot: *mut Robot) -> *mut u32` | the memory slots (layout above) |
+//! | `btc_exploration` | `(robot, program, state, tau: u32) -> u8` | ticks `exploration(tau)` |
+//! | `btc_grouping` | `(robot, program, nmin: u32, nmax: u32, alpha: f64) -> u8` | ticks `grouping` |
+//! | `btc_isolation` | `(robot, program, nmin: u32, nmax: u32, alpha: f64) -> u8` | ticks `isolation` |
+//! | `btc_meeting` | `(robot, program, signal: u8, dmin: f64, alpha: f64) -> u8` | ticks `meeting` |
+//! | `btc_acknowledgement` | `(robot, program, state, signal: u8, tmax: u32) -> u8` | ticks `acknowledgement` |
+//! | `btc_neighborhood_count` | `(robot, program, eta: f64, xi: u32) -> u8` | verifies it (SUCCESS/FAILURE) |
+//! | `btc_inverted_neighborhood_count` | `(robot, program, eta: f64, xi: u32) -> u8` | verifies it |
+//! | `btc_receiving_signal` | `(robot, signal: u8) -> u8` | 1 if a buffered message matches `signal` (7 = any) |
+//! | `btc_draw` | `(robot) -> f64` | one `rng.random::<f64>()` on the robot's RNG |
 //!
-//! # Inlining cheap leaves
-//! Leaf parameters are constants of the [`Program`] (`program.leaf(i).module`), so compiled
-//! code may inline the conditions that need no module state:
-//! - `black_floor`/`grey_floor`/`white_floor(beta)`: `g = btc_ground_reading(robot)`; the
-//!   floor matches by [`crate::modules::floor_matches`] (black `g <= 0.01`, grey
-//!   `0.1 < g < 0.95`, white `g >= 0.95`); if it does not, FAILURE **without** calling
-//!   `btc_bernoulli`; if it does, `btc_bernoulli(robot, beta)`.
-//! - `fixed_probability(beta)`: `btc_bernoulli(robot, beta)`.
-//! - `receiving_signal(s)`: `btc_receiving(robot, s)` (no draw).
-//! - `neighborhood_count`/`inverted_neighborhood_count`: call `btc_condition_tick` (the
-//!   probability depends on the profile's unsigned quirk).
-//! - every action: call `btc_action_tick`.
+//! The generic, checked entry points of the first ABI (`btc_action_tick`,
+//! `btc_condition_tick`, `btc_ground_reading`, `btc_bernoulli`, `btc_receiving`,
+//! `btc_neighbours`, `btc_memory`: null pointers and out-of-range leaves give FAILURE) stay
+//! for hand-written callers; compiled code no longer uses them.
+//!
+//! # Inlined leaves
+//! - `stop`: stores 0.0 into both wheels; RUNNING.
+//! - `emit_signal(s)`: stores `s` into the signal (the program has made it ≤ 6, so
+//!   AutoMoDe's refusal of 7 never applies) and 0.0 into both wheels; SUCCESS.
+//! - `black_floor`/`grey_floor`/`white_floor(beta)`: loads the ground reading and compares
+//!   it as [`crate::modules::floor_matches`] (black `g <= 0.01`, grey `0.1 < g < 0.95`,
+//!   white `g >= 0.95`); if it does not match, FAILURE **without** a draw; else
+//!   `bernoulli(beta)`.
+//! - `fixed_probability(beta)`: `bernoulli(beta)`.
+//! - `bernoulli(p)` is [`modules::bernoulli`] unrolled for a constant `p`: SUCCESS without a
+//!   draw for `p >= 1`, FAILURE without a draw for `p <= 0` or NaN, else
+//!   `btc_draw(robot) < p`.
 //!
 //! # The draw invariant
 //! The JIT and the interpreter must consume exactly the same random draws in the same
 //! order, so a run gives identical bits with either engine. The robot's RNG is touched only
-//! by `btc_bernoulli`, `btc_condition_tick` and `btc_action_tick` (exploration's turn
-//! draw), which are the interpreter's own functions. Compiled code therefore keeps the
-//! invariant if it (1) ticks the same leaves in the same order as the interpreter (same
-//! short-circuits, same memory resumption), and (2) calls `btc_bernoulli` exactly where the
-//! interpreter would draw. Because `bernoulli(p)` draws nothing when `p <= 0` or `p >= 1`,
-//! constant-folding such a call (e.g. `fixed_probability(beta = 1.0)` → SUCCESS) is allowed;
-//! skipping a call with `0 < p < 1` is not.
+//! by `btc_draw` (the one draw of `bernoulli`), the neighbour-count conditions and
+//! exploration (its turn draw), which run the interpreter's own functions. Compiled code
+//! therefore keeps the invariant if it (1) ticks the same leaves in the same order as the
+//! interpreter (same short-circuits, same memory resumption), and (2) calls `btc_draw`
+//! exactly where the interpreter's `bernoulli` would draw (`0 < p < 1`).
 //!
 //! # Safety
 //! Every function takes raw pointers that must be valid (non-dangling, properly aligned,
 //! not aliased by a live `&mut` elsewhere) for the duration of the call; `program` must be
-//! the program the robot runs. Null pointers and out-of-range leaf indices are tolerated
-//! (FAILURE, 0 or a null memory pointer) so that no call can unwind across the ABI.
+//! the program the robot runs and `state` the state of the leaf being ticked.
 
-use crate::modules;
-use crate::program::Program;
+use crate::modules::{self, LeafState, Output};
+use crate::program::{Module, Program};
 use crate::robot::{Robot, Status};
+use crate::view::{self, View};
+use rand::Rng;
+use std::mem::{offset_of, size_of};
 
 /// Status byte of SUCCESS.
 pub const STATUS_SUCCESS: u8 = Status::Success as u8;
@@ -71,26 +98,218 @@ pub const STATUS_FAILURE: u8 = Status::Failure as u8;
 /// Status byte of RUNNING.
 pub const STATUS_RUNNING: u8 = Status::Running as u8;
 
-/// The signature of a compiled tree's tick function.
-pub type CompiledTick =
-    unsafe extern "C" fn(robot: *mut Robot, program: *const Program, memory: *mut u32) -> u8;
+/// Offset of the filtered ground reading (`f64`) from the robot pointer.
+pub const VIEW_GROUND_OFFSET: usize = offset_of!(Robot, view) + view::GROUND_FIELD_OFFSET;
+/// Offset of this tick's left wheel speed (`f64`) from the robot pointer.
+pub const OUT_LEFT_OFFSET: usize = offset_of!(Robot, out) + offset_of!(Output, left);
+/// Offset of this tick's right wheel speed (`f64`) from the robot pointer.
+pub const OUT_RIGHT_OFFSET: usize = offset_of!(Robot, out) + offset_of!(Output, right);
+/// Offset of this tick's signal (`u8`) from the robot pointer.
+pub const OUT_SIGNAL_OFFSET: usize = offset_of!(Robot, out) + offset_of!(Output, signal);
+/// Distance in bytes between two consecutive leaf states.
+pub const LEAF_STATE_SIZE: usize = size_of::<LeafState>();
 
-/// Runs a compiled tick on `robot`: makes sure its state fits `program`, passes the memory
-/// slots and decodes the status byte.
+/// The signature of a compiled tree's tick function.
+pub type CompiledTick = unsafe extern "C" fn(
+    robot: *mut Robot,
+    program: *const Program,
+    memory: *mut u32,
+    states: *mut LeafState,
+) -> u8;
+
+/// Runs a compiled tick on `robot`: makes sure its state fits `program` (two length
+/// comparisons in the usual case), passes the memory slots and module states and decodes
+/// the status byte.
 ///
 /// # Safety
 /// `f` must be a function that honours this module's contract for `program`.
+#[inline]
 pub unsafe fn run_compiled(f: CompiledTick, program: &Program, robot: &mut Robot) -> Status {
-    robot.fit(program);
+    if robot.leaf_state.len() != program.leaves().len()
+        || robot.memory.len() != program.memory_slots() as usize
+    {
+        refit(program, robot);
+    }
     let memory = robot.memory.as_mut_ptr();
-    let status = f(robot as *mut Robot, program as *const Program, memory);
+    let states = robot.leaf_state.as_mut_ptr();
+    let status = f(
+        robot as *mut Robot,
+        program as *const Program,
+        memory,
+        states,
+    );
     Status::from_u8(status)
 }
 
-/// Ticks action leaf `leaf`; returns a status byte.
+/// Resizes a robot driven with a program of another shape (rare: out of line, so that
+/// the usual tick is two length comparisons and a call).
+#[cold]
+#[inline(never)]
+fn refit(program: &Program, robot: &mut Robot) {
+    robot.fit(program);
+}
+
+/// Runs `module` as an action with the interpreter's function, on the robot's fields
+/// reached by raw place projections (no `&mut Robot` that would overlap `state`).
+#[inline(always)]
+unsafe fn act(robot: *mut Robot, program: *const Program, state: &mut LeafState, m: Module) -> u8 {
+    let view: &View = &(*robot).view;
+    let out: &mut Output = &mut (*robot).out;
+    let rng = &mut (*robot).rng;
+    modules::action(&m, state, view, out, rng, (*program).profile()) as u8
+}
+
+/// Verifies `module` with the interpreter's function; SUCCESS or FAILURE.
+#[inline(always)]
+unsafe fn verify(robot: *mut Robot, program: *const Program, m: Module) -> u8 {
+    let view: &View = &(*robot).view;
+    let rng = &mut (*robot).rng;
+    Status::from_bool(modules::condition(&m, view, rng, (*program).profile())) as u8
+}
+
+/// Ticks `exploration(tau)` with the leaf's state.
 ///
 /// # Safety
 /// See the module documentation.
+pub unsafe extern "C" fn btc_exploration(
+    robot: *mut Robot,
+    program: *const Program,
+    state: *mut LeafState,
+    tau: u32,
+) -> u8 {
+    act(robot, program, &mut *state, Module::Exploration { tau })
+}
+
+/// Ticks `grouping(nmin, nmax, alpha)` (stateless).
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_grouping(
+    robot: *mut Robot,
+    program: *const Program,
+    nmin: u32,
+    nmax: u32,
+    alpha: f64,
+) -> u8 {
+    let mut unused = LeafState::default();
+    act(
+        robot,
+        program,
+        &mut unused,
+        Module::Grouping { nmin, nmax, alpha },
+    )
+}
+
+/// Ticks `isolation(nmin, nmax, alpha)` (stateless).
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_isolation(
+    robot: *mut Robot,
+    program: *const Program,
+    nmin: u32,
+    nmax: u32,
+    alpha: f64,
+) -> u8 {
+    let mut unused = LeafState::default();
+    act(
+        robot,
+        program,
+        &mut unused,
+        Module::Isolation { nmin, nmax, alpha },
+    )
+}
+
+/// Ticks `meeting(s, dmin, alpha)` (stateless).
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_meeting(
+    robot: *mut Robot,
+    program: *const Program,
+    signal: u8,
+    dmin: f64,
+    alpha: f64,
+) -> u8 {
+    let mut unused = LeafState::default();
+    let m = Module::Meeting {
+        signal,
+        dmin,
+        alpha,
+    };
+    act(robot, program, &mut unused, m)
+}
+
+/// Ticks `acknowledgement(s, tmax)` with the leaf's state.
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_acknowledgement(
+    robot: *mut Robot,
+    program: *const Program,
+    state: *mut LeafState,
+    signal: u8,
+    tmax: u32,
+) -> u8 {
+    act(
+        robot,
+        program,
+        &mut *state,
+        Module::Acknowledgement { signal, tmax },
+    )
+}
+
+/// Verifies `neighborhood_count(eta, xi)`.
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_neighborhood_count(
+    robot: *mut Robot,
+    program: *const Program,
+    eta: f64,
+    xi: u32,
+) -> u8 {
+    verify(robot, program, Module::NeighborhoodCount { eta, xi })
+}
+
+/// Verifies `inverted_neighborhood_count(eta, xi)`.
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_inverted_neighborhood_count(
+    robot: *mut Robot,
+    program: *const Program,
+    eta: f64,
+    xi: u32,
+) -> u8 {
+    verify(
+        robot,
+        program,
+        Module::InvertedNeighborhoodCount { eta, xi },
+    )
+}
+
+/// 1 if a buffered message matches `signal` (1..=6, or 7 for any non-zero signal).
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_receiving_signal(robot: *const Robot, signal: u8) -> u8 {
+    (*robot).view.receiving(signal) as u8
+}
+
+/// The one draw of `bernoulli(p)` for `0 < p < 1`: `rng.random::<f64>()`, exactly what
+/// [`modules::bernoulli`] compares with `p`.
+///
+/// # Safety
+/// See the module documentation.
+pub unsafe extern "C" fn btc_draw(robot: *mut Robot) -> f64 {
+    (*robot).rng.random::<f64>()
+}
+
+/// Ticks action leaf `leaf` (checked generic entry); returns a status byte.
+///
+/// # Safety
+/// See the module documentation; null pointers and out-of-range leaves give FAILURE.
 pub unsafe extern "C" fn btc_action_tick(
     robot: *mut Robot,
     program: *const Program,
@@ -102,10 +321,10 @@ pub unsafe extern "C" fn btc_action_tick(
     }
 }
 
-/// Verifies condition leaf `leaf`; returns SUCCESS or FAILURE.
+/// Verifies condition leaf `leaf` (checked generic entry); returns SUCCESS or FAILURE.
 ///
 /// # Safety
-/// See the module documentation.
+/// See the module documentation; null pointers and out-of-range leaves give FAILURE.
 pub unsafe extern "C" fn btc_condition_tick(
     robot: *mut Robot,
     program: *const Program,
@@ -162,8 +381,23 @@ pub unsafe extern "C" fn btc_memory(robot: *mut Robot) -> *mut u32 {
 }
 
 /// Every ABI function with its symbol name, for `JITBuilder::symbol`.
-pub fn symbols() -> [(&'static str, *const u8); 7] {
+pub fn symbols() -> [(&'static str, *const u8); 16] {
     [
+        ("btc_exploration", btc_exploration as *const u8),
+        ("btc_grouping", btc_grouping as *const u8),
+        ("btc_isolation", btc_isolation as *const u8),
+        ("btc_meeting", btc_meeting as *const u8),
+        ("btc_acknowledgement", btc_acknowledgement as *const u8),
+        (
+            "btc_neighborhood_count",
+            btc_neighborhood_count as *const u8,
+        ),
+        (
+            "btc_inverted_neighborhood_count",
+            btc_inverted_neighborhood_count as *const u8,
+        ),
+        ("btc_receiving_signal", btc_receiving_signal as *const u8),
+        ("btc_draw", btc_draw as *const u8),
         ("btc_action_tick", btc_action_tick as *const u8),
         ("btc_condition_tick", btc_condition_tick as *const u8),
         ("btc_ground_reading", btc_ground_reading as *const u8),
@@ -188,40 +422,81 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// Mirrors what the JIT emits for one node.
-    unsafe fn lowered(robot: *mut Robot, program: &Program, memory: *mut u32, index: u32) -> u8 {
+    /// Mirrors what the JIT emits for one node: the per-module entry points with
+    /// immediates, stop and emit_signal as stores at the documented offsets, the floor as a
+    /// load, `bernoulli` unrolled around `btc_draw`.
+    unsafe fn lowered(
+        robot: *mut Robot,
+        program: &Program,
+        memory: *mut u32,
+        states: *mut LeafState,
+        index: u32,
+    ) -> u8 {
+        let bernoulli = |p: f64| -> u8 {
+            let ok = if p >= 1.0 {
+                true
+            } else if p > 0.0 {
+                btc_draw(robot) < p
+            } else {
+                false
+            };
+            Status::from_bool(ok) as u8
+        };
+        let base = robot as *mut u8;
         match program.op(index) {
-            Some(&Op::Action { leaf }) => btc_action_tick(robot, program, leaf),
-            Some(&Op::Condition { leaf }) => {
+            Some(&Op::Action { leaf }) | Some(&Op::Condition { leaf }) => {
                 let Some(l) = program.leaf(leaf) else {
                     return STATUS_FAILURE;
                 };
+                let state = (states as *mut u8).add(leaf as usize * LEAF_STATE_SIZE);
+                let state = state as *mut LeafState;
                 match l.module {
+                    Module::Exploration { tau } => btc_exploration(robot, program, state, tau),
+                    Module::Stop => {
+                        *(base.add(OUT_LEFT_OFFSET) as *mut f64) = 0.0;
+                        *(base.add(OUT_RIGHT_OFFSET) as *mut f64) = 0.0;
+                        STATUS_RUNNING
+                    }
+                    Module::Grouping { nmin, nmax, alpha } => {
+                        btc_grouping(robot, program, nmin, nmax, alpha)
+                    }
+                    Module::Isolation { nmin, nmax, alpha } => {
+                        btc_isolation(robot, program, nmin, nmax, alpha)
+                    }
+                    Module::Meeting {
+                        signal,
+                        dmin,
+                        alpha,
+                    } => btc_meeting(robot, program, signal, dmin, alpha),
+                    Module::Acknowledgement { signal, tmax } => {
+                        btc_acknowledgement(robot, program, state, signal, tmax)
+                    }
+                    Module::EmitSignal { signal } => {
+                        *base.add(OUT_SIGNAL_OFFSET) = signal;
+                        *(base.add(OUT_LEFT_OFFSET) as *mut f64) = 0.0;
+                        *(base.add(OUT_RIGHT_OFFSET) as *mut f64) = 0.0;
+                        STATUS_SUCCESS
+                    }
                     Module::BlackFloor { beta }
                     | Module::GreyFloor { beta }
                     | Module::WhiteFloor { beta } => {
-                        let g = btc_ground_reading(robot);
-                        if modules::floor_matches(&l.module, g) && btc_bernoulli(robot, beta) == 1 {
-                            STATUS_SUCCESS
+                        let g = *(base.add(VIEW_GROUND_OFFSET) as *const f64);
+                        if modules::floor_matches(&l.module, g) {
+                            bernoulli(beta)
                         } else {
                             STATUS_FAILURE
                         }
                     }
-                    Module::FixedProbability { beta } => {
-                        if btc_bernoulli(robot, beta) == 1 {
-                            STATUS_SUCCESS
-                        } else {
-                            STATUS_FAILURE
-                        }
+                    Module::NeighborhoodCount { eta, xi } => {
+                        btc_neighborhood_count(robot, program, eta, xi)
                     }
+                    Module::InvertedNeighborhoodCount { eta, xi } => {
+                        btc_inverted_neighborhood_count(robot, program, eta, xi)
+                    }
+                    Module::FixedProbability { beta } => bernoulli(beta),
                     Module::ReceivingSignal { signal } => {
-                        if btc_receiving(robot, signal) == 1 {
-                            STATUS_SUCCESS
-                        } else {
-                            STATUS_FAILURE
-                        }
+                        Status::from_bool(btc_receiving_signal(robot, signal) == 1) as u8
                     }
-                    _ => btc_condition_tick(robot, program, leaf),
                 }
             }
             Some(&Op::Control {
@@ -232,7 +507,7 @@ mod tests {
                 let slot = memory_slot.map(|s| memory.add(s as usize));
                 let start = slot.map_or(0, |p| *p as usize);
                 for (i, &c) in program.children(index).iter().enumerate().skip(start) {
-                    let s = lowered(robot, program, memory, c);
+                    let s = lowered(robot, program, memory, states, c);
                     if s == STATUS_RUNNING {
                         if let Some(p) = slot {
                             *p = i as u32;
@@ -265,9 +540,10 @@ mod tests {
         robot: *mut Robot,
         program: *const Program,
         memory: *mut u32,
+        states: *mut LeafState,
     ) -> u8 {
         match program.as_ref() {
-            Some(p) => lowered(robot, p, memory, Program::ROOT),
+            Some(p) => lowered(robot, p, memory, states, Program::ROOT),
             None => STATUS_FAILURE,
         }
     }
@@ -390,6 +666,6 @@ mod tests {
     #[test]
     fn status_bytes_are_fixed() {
         assert_eq!((STATUS_SUCCESS, STATUS_FAILURE, STATUS_RUNNING), (0, 1, 2));
-        assert_eq!(symbols().len(), 7);
+        assert_eq!(symbols().len(), 16);
     }
 }
