@@ -119,10 +119,18 @@ pub fn boxplot_svg(title: &str, groups: &[Group]) -> Result<String, String> {
     {
         let root = SVGBackend::with_string(&mut out, (800, 480)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
+        // The whiskers are Tukey fences (1.5 IQR), which may reach past the data: the axis
+        // spans both, so nothing is clipped.
+        let fences = groups
+            .iter()
+            .flat_map(|g| [quartiles(&g.simulation), quartiles(&g.pseudo_reality)])
+            .flatten()
+            .flat_map(|q| q.values().map(f64::from));
         let (y_lo, y_hi) = span(
             groups
                 .iter()
-                .flat_map(|g| g.simulation.iter().chain(&g.pseudo_reality).copied()),
+                .flat_map(|g| g.simulation.iter().chain(&g.pseudo_reality).copied())
+                .chain(fences),
         );
         let labels: Vec<String> = groups.iter().map(|g| g.label.clone()).collect();
         let mut chart = ChartBuilder::on(&root)
