@@ -16,10 +16,17 @@ use irace::{Configuration, TargetRunner, Value};
 use std::path::Path;
 use std::time::Instant;
 
-/// Arguments of `btc irace`. Every option is also readable from the scenario file under
-/// irace's name (in parentheses); a flag overrides the scenario.
+/// Arguments of `btc irace` (boxed: there are many).
 #[derive(clap::Args)]
 pub struct Args {
+    #[command(flatten)]
+    flags: Box<Flags>,
+}
+
+/// The flags of `btc irace`. Every option is also readable from the scenario file under
+/// irace's name (in parentheses); a flag overrides the scenario.
+#[derive(clap::Args)]
+struct Flags {
     /// Scenario file in irace's syntax (`name = value` lines, R strings and numbers, `#`
     /// comments). Relative paths inside it are relative to its directory. Default:
     /// ./scenario.txt if it exists. (scenarioFile)
@@ -134,7 +141,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    match tune(&args) {
+    match tune(&args.flags) {
         Ok(()) => super::OK,
         Err(m) => {
             eprintln!("error: {m}");
@@ -143,7 +150,7 @@ pub fn run(args: Args) -> u8 {
     }
 }
 
-fn options(args: &Args) -> Result<Options, String> {
+fn options(args: &Flags) -> Result<Options, String> {
     let mut o = Options::new();
     match &args.scenario {
         Some(s) => o
@@ -210,7 +217,7 @@ fn options(args: &Args) -> Result<Options, String> {
     Ok(o)
 }
 
-fn tune(args: &Args) -> Result<(), String> {
+fn tune(args: &Flags) -> Result<(), String> {
     let t0 = Instant::now();
     let o = options(args)?;
     let setup = o.resolve().map_err(|e| e.to_string())?;
