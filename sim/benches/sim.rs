@@ -5,7 +5,7 @@
 
 use bt_runtime::{Interpreter, Profile, Program};
 use std::time::{Duration, Instant};
-use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, TreeController};
+use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, Sensing, TreeController};
 
 /// The marker-aggregation reference design (examples/marker-aggregation.bt).
 const TREE: &str = "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } \
@@ -17,6 +17,28 @@ fn thread_cpu() -> Option<Duration> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
     Some(Duration::from_nanos(ns))
+}
+
+/// A tree without communication (black_floor, stop, exploration): it reads ground and
+/// proximity, never messages or the neighbour count.
+const SILENT: &str = "selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 50) }";
+
+/// Median CPU time (or wall time where schedstat is missing) of one run over seeds 1..=9.
+fn one_run(program: &Program, cfg: &RunConfig) -> Duration {
+    let _ = run(program, &Interpreter, cfg);
+    median(
+        (1..=9)
+            .map(|s| {
+                let c0 = thread_cpu();
+                let t = Instant::now();
+                std::hint::black_box(run(program, &Interpreter, &cfg.with_seed(s)).expect("run"));
+                match (c0, thread_cpu()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => t.elapsed(),
+                }
+            })
+            .collect(),
+    )
 }
 
 fn median(mut v: Vec<Duration>) -> Duration {
@@ -91,6 +113,28 @@ fn main() {
     println!(
         "runs per second on {threads} threads: {:.1}",
         seeds.len() as f64 / el
+    );
+
+    // Sensing proportional to need: a tree without communication, every sensor computed
+    // and only those its modules read.
+    let silent = Program::new(
+        &bt_grammar::parse_and_check(SILENT).expect("silent tree"),
+        Profile::paper(),
+    );
+    let all = one_run(&silent, &cfg);
+    let masked = one_run(
+        &silent,
+        &RunConfig {
+            sensing: Sensing::of_program(&silent),
+            ..cfg
+        },
+    );
+    println!(
+        "tree without communication, one run (CPU, median of 9): all sensors {:.2} ms, \
+         only proximity and ground {:.2} ms ({:.1}× faster)",
+        all.as_secs_f64() * 1e3,
+        masked.as_secs_f64() * 1e3,
+        all.as_secs_f64() / masked.as_secs_f64()
     );
 
     // Constant density.

@@ -1,8 +1,9 @@
 //! Diagnostics for one tree on one mission: `one 'TREE' mission profile runs`; prints the
 //! mean objective and motion statistics (share of robot-ticks with |Δx|,|Δy| < 5 mm).
+//! `one 'TREE' mission profile runs first mask` computes only the sensors the tree reads.
 #![allow(clippy::needless_range_loop)]
 use bt_runtime::{Actuators, Interpreter, Profile, Program};
-use swarm_sim::{simulate, MissionKind, Observer, RunConfig, TreeController, World};
+use swarm_sim::{simulate, MissionKind, Observer, RunConfig, Sensing, TreeController, World};
 
 #[derive(Default)]
 struct Motion {
@@ -41,11 +42,15 @@ fn main() {
     let runs: u64 = a[4].parse().unwrap();
     let first: u64 = a.get(5).map_or(1, |s| s.parse().unwrap());
     let program = Program::new(&tree, profile);
+    let masked = a.get(6).is_some_and(|m| m == "mask");
     let mut sum = 0.0;
     let mut m = Motion::default();
     for s in first..first + runs {
         let mut cfg = RunConfig::new(mission, s);
         cfg.profile = profile;
+        if masked {
+            cfg.sensing = Sensing::of_program(&program);
+        }
         let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
         sum += simulate(&cfg, &mut c, &mut m).unwrap().objective;
     }

@@ -119,9 +119,25 @@ impl Arena {
     /// that wall (chipmunk's segment query ignores shapes containing the segment's start).
     #[inline]
     pub fn ray_to_walls(&self, ox: f64, oy: f64, ux: f64, uy: f64, max_len: f64) -> Option<f64> {
+        self.ray_to_walls_among(&WALL_NORMALS, ox, oy, ux, uy, max_len)
+    }
+
+    /// [`Arena::ray_to_walls`] against the walls with the given outward normals only: the
+    /// same result whenever `normals` holds every wall the ray can reach within `max_len`
+    /// (see [`Arena::walls_within`]).
+    #[inline]
+    pub fn ray_to_walls_among(
+        &self,
+        normals: &[(f64, f64)],
+        ox: f64,
+        oy: f64,
+        ux: f64,
+        uy: f64,
+        max_len: f64,
+    ) -> Option<f64> {
         let a = self.inner_apothem;
         let mut best = f64::INFINITY;
-        for &(nx, ny) in WALL_NORMALS.iter() {
+        for &(nx, ny) in normals {
             let un = ux * nx + uy * ny;
             if un <= 0.0 {
                 continue;
@@ -136,6 +152,21 @@ impl Arena {
             }
         }
         (best <= max_len).then_some(best)
+    }
+
+    /// The outward normals of the walls whose inner face is within `reach` of the point
+    /// (plus 1 µm against rounding), into `out`; returns how many. A ray from a start
+    /// within `reach − len` of the point and of length `len` can only meet these walls.
+    #[inline]
+    pub fn walls_within(&self, x: f64, y: f64, reach: f64, out: &mut [(f64, f64); 12]) -> usize {
+        let mut m = 0;
+        for &(nx, ny) in WALL_NORMALS.iter() {
+            if self.inner_apothem - (x * nx + y * ny) <= reach + 1e-6 {
+                out[m] = (nx, ny);
+                m += 1;
+            }
+        }
+        m
     }
 }
 

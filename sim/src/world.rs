@@ -148,6 +148,8 @@ pub struct World {
     rays: Vec<[(f64, f64); 8]>,
     old_x: Vec<f64>,
     old_y: Vec<f64>,
+    /// This tick's target velocity (world frame) and turning rate per robot.
+    targets: Vec<(f64, f64, f64)>,
     bad: Vec<bool>,
     sensor_rng: Vec<ChaCha8Rng>,
     wheel_rng: Vec<ChaCha8Rng>,
@@ -187,6 +189,7 @@ impl World {
             rays: vec![[(0.0, 0.0); 8]; n],
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
+            targets: vec![(0.0, 0.0, 0.0); n],
             bad: vec![false; n],
             sensor_rng: (0..n)
                 .map(|i| stream(seed, Purpose::SensorNoise, i as u64))
@@ -267,12 +270,13 @@ impl World {
         let dv_max = MAX_ACCEL * dt;
         // Targets of this tick, and the fastest any body can go, for the contact bound.
         let mut vmax: f64 = 0.0;
-        let mut targets = Vec::with_capacity(n);
+        let mut targets = std::mem::take(&mut self.targets);
+        targets.resize(n, (0.0, 0.0, 0.0));
         for i in 0..n {
             let v = 0.005 * (self.wheel_l[i] + self.wheel_r[i]); // cm/s → m/s, mean
             let w = 0.01 * (self.wheel_r[i] - self.wheel_l[i]) / INTERWHEEL;
             let (s, c) = self.sin_cos(i);
-            targets.push((v * c, v * s, w));
+            targets[i] = (v * c, v * s, w);
             let body = (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt();
             vmax = vmax.max(v.abs()).max(body);
         }
@@ -288,21 +292,28 @@ impl World {
         for _ in 0..SUBSTEPS {
             self.old_x.copy_from_slice(&self.x);
             self.old_y.copy_from_slice(&self.y);
-            for i in 0..n {
-                let (tx, ty, w) = targets[i];
-                let mut dvx = tx - self.vx[i];
-                let mut dvy = ty - self.vy[i];
+            // Zipped slices: one bounds check per array instead of one per access.
+            let motion = targets
+                .iter()
+                .zip(self.vx.iter_mut())
+                .zip(self.vy.iter_mut())
+                .zip(self.x.iter_mut())
+                .zip(self.y.iter_mut())
+                .zip(self.theta.iter_mut());
+            for (((((&(tx, ty, w), vx), vy), x), y), theta) in motion {
+                let mut dvx = tx - *vx;
+                let mut dvy = ty - *vy;
                 let dv2 = dvx * dvx + dvy * dvy;
                 if dv2 > dv_max * dv_max {
                     let k = dv_max / dv2.sqrt();
                     dvx *= k;
                     dvy *= k;
                 }
-                self.vx[i] += dvx;
-                self.vy[i] += dvy;
-                self.x[i] += self.vx[i] * dt;
-                self.y[i] += self.vy[i] * dt;
-                self.theta[i] += w * dt;
+                *vx += dvx;
+                *vy += dvy;
+                *x += *vx * dt;
+                *y += *vy * dt;
+                *theta += w * dt;
             }
             let mut clean = false;
             for pass in 0..CONTACT_PASSES {
@@ -383,12 +394,19 @@ impl World {
                 self.enforce_invariants(&pairs);
             }
             let inv_dt = 1.0 / dt;
-            for i in 0..n {
-                self.vx[i] = (self.x[i] - self.old_x[i]) * inv_dt;
-                self.vy[i] = (self.y[i] - self.old_y[i]) * inv_dt;
+            for (((vx, x), old_x), (vy, (y, old_y))) in self
+                .vx
+                .iter_mut()
+                .zip(&self.x)
+                .zip(&self.old_x)
+                .zip(self.vy.iter_mut().zip(self.y.iter().zip(&self.old_y)))
+            {
+                *vx = (x - old_x) * inv_dt;
+                *vy = (y - old_y) * inv_dt;
             }
         }
         self.near_pairs = pairs;
+        self.targets = targets;
     }
 
     /// Undo the sub-step for any robot left overlapping a wall or another robot, until none
@@ -511,9 +529,18 @@ impl World {
             if !proximity || x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
+            // Only the one or two walls within the rays' reach can be hit.
+            let mut walls = [(0.0, 0.0); 12];
+            let m = self
+                .arena
+                .walls_within(x, y, PROX_RING + PROX_RANGE, &mut walls);
+            if m == 0 {
+                continue;
+            }
             for k in 0..8 {
                 let (ux, uy) = self.rays[i][k];
-                if let Some(t) = self.arena.ray_to_walls(
+                if let Some(t) = self.arena.ray_to_walls_among(
+                    &walls[..m],
                     x + PROX_RING * ux,
                     y + PROX_RING * uy,
                     ux,
