@@ -245,6 +245,16 @@ fn main() {
     let cheap: Vec<Tree> = trees.iter().map(|t| cheap_leaves(t, &mut gen)).collect();
     // Build the host ISA outside the timings.
     let _ = jit::compile_tree(&trees[0], profile).expect("compiles");
+    if let Ok(dir) = std::env::var("BTC_BENCH_DUMP") {
+        // Machine code of the first cheap-leaf trees, for `objdump -b binary -m i386:x86-64`.
+        for (i, t) in cheap.iter().take(5).enumerate() {
+            let e = jit::compile_tree(t, profile).expect("compiles");
+            let path = format!("{dir}/tree{i}.bin");
+            std::fs::write(&path, e.machine_code()).expect("writable dump directory");
+            println!("{path}: {}", bt_grammar::print_one_line(t));
+        }
+        return;
+    }
     if let Ok(only) = std::env::var("BTC_BENCH_ONLY") {
         let set = if std::env::var("BTC_BENCH_SET").is_ok_and(|s| s == "cheap") {
             &cheap

@@ -126,6 +126,12 @@ impl JitEngine {
     pub fn code_size(&self) -> usize {
         self.code_size
     }
+    /// The machine code of the tick function (for disassembly).
+    pub fn machine_code(&self) -> &[u8] {
+        // SAFETY: `tick` points at `code_size` bytes of finalized code, owned by `module`,
+        // which lives (and is never written again) as long as `self`.
+        unsafe { std::slice::from_raw_parts(self.tick as *const u8, self.code_size) }
+    }
     /// Wall time of translation, code generation and linking (not counting the host ISA,
     /// which is set up once per process).
     pub fn compile_time(&self) -> Duration {
@@ -543,15 +549,33 @@ impl FunctionTranslator<'_> {
         let entries: Vec<ir::Block> = children.iter().map(|_| self.b.create_block()).collect();
         let done = self.b.create_block();
         let join = self.join_block();
-        let table: Vec<ir::BlockCall> = entries
-            .iter()
-            .map(|&e| self.b.func.dfg.block_call(e, &[]))
-            .collect();
-        let default = self.b.func.dfg.block_call(done, &[]);
-        let jt = self
-            .b
-            .create_jump_table(JumpTableData::new(default, &table));
-        self.b.ins().br_table(resume, jt);
+        if entries.len() <= COMPARE_CHAIN_MAX {
+            // A few children: compare the slot with 0, 1, … in turn (two instructions per
+            // test, and the usual slot 0 is the first), cheaper than a jump table's bounds
+            // clamp, load and indirect jump.
+            for (i, &e) in entries.iter().enumerate() {
+                let next = if i + 1 == entries.len() {
+                    done
+                } else {
+                    self.b.create_block()
+                };
+                let here = self.b.ins().icmp_imm_u(IntCC::Equal, resume, i as i64);
+                self.b.ins().brif(here, e, &[], next, &[]);
+                if next != done {
+                    self.b.switch_to_block(next);
+                }
+            }
+        } else {
+            let table: Vec<ir::BlockCall> = entries
+                .iter()
+                .map(|&e| self.b.func.dfg.block_call(e, &[]))
+                .collect();
+            let default = self.b.func.dfg.block_call(done, &[]);
+            let jt = self
+                .b
+                .create_jump_table(JumpTableData::new(default, &table));
+            self.b.ins().br_table(resume, jt);
+        }
 
         let mut incoming = Vec::new();
         for (i, &c) in children.iter().enumerate() {
@@ -793,6 +817,10 @@ impl FunctionTranslator<'_> {
         self.program.leaf(leaf).map(|l| l.module)
     }
 }
+
+/// Starred nodes with at most this many children enter their body through a chain of
+/// comparisons instead of a jump table.
+const COMPARE_CHAIN_MAX: usize = 4;
 
 /// A field offset of `bt_runtime::abi` as a cranelift immediate (they are a few hundred
 /// bytes at most).
