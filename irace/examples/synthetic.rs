@@ -2,7 +2,13 @@
 //! the true (noise-free) cost of the best configuration of each run, for a
 //! side-by-side comparison with R irace 3.5 on the same task.
 //!
-//! `cargo run --release -p irace --example synthetic -- [budget] [seeds]`
+//! `cargo run --release -p irace --example synthetic -- [budget] [seeds] [runner|old] [random]`
+//!
+//! With a third argument `runner`, the costs are those of
+//! `examples/irace-synthetic/target-runner` (50 instances, instance scale and offset,
+//! (instance, seed) noise), computed in-process; otherwise the older model of
+//! `/tmp/synthetic.R` (100 instances, additive noise). A fourth argument `random` runs
+//! uniform random search instead (budget/5 configurations, 5 instances each).
 
 use irace::{Configuration, Irace, Job, ParameterSpace, Scenario};
 
@@ -28,13 +34,15 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let budget: u64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(1000);
     let seeds: u64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(10);
+    let runner = args.get(3).map(String::as_str) == Some("runner");
+    let random = args.get(4).map(String::as_str) == Some("random");
     let space = ParameterSpace::parse(
         "algo \"--algo \" c (a, b, c)\nn \"--n \" i (1, 100)\nx \"--x \" r (-5.0, 5.0)\n\
          y \"--y \" r (0.0, 10.0) | algo == \"b\"\n",
     )
     .unwrap();
     let sc = Scenario {
-        instances: 100,
+        instances: if runner { 50 } else { 100 },
         ..Scenario::new(budget)
     };
     let mut total = 0.0;
@@ -44,19 +52,29 @@ fn main() {
         let mut f = |jobs: &[Job<'_>]| -> Vec<f64> {
             jobs.iter()
                 .map(|j| {
-                    true_cost(&space, j.configuration)
-                        + 0.5 * noise(j.instance as u64 + 1)
-                        + 0.3 * noise(j.seed)
+                    let f = true_cost(&space, j.configuration);
+                    let i = j.instance as u64 + 1;
+                    if runner {
+                        f * (1.0 + 0.2 * noise(i)) + 0.5 * noise(i) + 0.5 * noise(j.seed + 7919 * i)
+                    } else {
+                        f + 0.5 * noise(i) + 0.3 * noise(j.seed)
+                    }
                 })
                 .collect()
         };
-        let res = Irace::new(&space, &sc).run(seed, &mut f).unwrap();
-        let tc = true_cost(&space, res.best());
-        exps += res.log.experiments_used;
+        let (best, used) = if random {
+            let all = irace::random_search(&space, &sc, seed, 5, &mut f).unwrap();
+            (all[0].configuration.clone(), budget / 5 * 5)
+        } else {
+            let res = Irace::new(&space, &sc).run(seed, &mut f).unwrap();
+            (res.best().clone(), res.log.experiments_used)
+        };
+        let tc = true_cost(&space, &best);
+        exps += used;
         total += tc;
         println!(
             "seed {seed}: true cost {tc:.4}  {:?}",
-            space.assignment(&res.best().values)
+            space.assignment(&best.values)
         );
     }
     let dt = t0.elapsed().as_secs_f64();
