@@ -94,9 +94,24 @@
 //! # Cost
 //!
 //! A uniform grid with cells of 0.75 m (≥ range + radius) finds all pairs within range in
-//! O(n) at constant density; per-tick work is proportional to what is needed (the loss
-//! draw before the occlusion test, distance bounds before rays, the guard only when the
-//! passes did not converge). See `benches/sim.rs`.
+//! O(n) at constant density; per-tick work is proportional to what is needed: the loss
+//! draw before the occlusion test; proximity rays only for robots within 12.1 cm and, of
+//! those, only the two rays that bracket the other robot's bearing (the rays are radial
+//! and a non-overlapping disc subtends at most 30°, the rays are 45° apart); wall rays
+//! only for robots near the wall and only against the one or two walls within reach; sin
+//! and cos of a heading cached by its exact bits (physics reuses those of the last
+//! sensing); the contact guard only when the passes did not converge; no allocation per
+//! tick in the phases. See `benches/sim.rs`.
+//!
+//! **Sensing proportional to need** ([`Sensing`], `RunConfig::sensing`, default all):
+//! the simulator skips the proximity rays, the floor look-ups or the whole range-and-bearing
+//! reception (pairs beyond the contact or ray reach, loss draws, occlusion, packets) that
+//! the controller never reads; robots still emit. The caller derives the mask from the
+//! tree's reachable modules (the CLI uses `bt_compiler::analysis::SensorNeeds`;
+//! [`Sensing::of_program`] is the coarse one from all modules). It changes no result: the
+//! grid visits the remaining pairs in the same order (the contact list is unchanged), loss
+//! is counter-based, and a skipped proximity or ground reading still takes its noise draws
+//! from the robot's sensor stream, so the other keeps its draws (`tests/simulate_sensing.rs`).
 //!
 //! # Architecture invariants
 //!
