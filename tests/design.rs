@@ -200,7 +200,28 @@ fn sigkill_at_any_moment_then_resume_gives_the_same_tree() {
     let whole = design(&d, method, "whole", &[]);
     assert_eq!(whole.status.code(), Some(0), "{}", text(&whole));
     let want = std::fs::read_to_string(d.join("whole.bt")).expect("whole.bt");
-    for (i, delay_ms) in [30u64, 150, 400].into_iter().enumerate() {
+    // Kill at random moments (from the start to past the end of a run); the seed is printed
+    // so that a failure can be replayed with BTC_SIGKILL_SEED.
+    let seed = std::env::var("BTC_SIGKILL_SEED")
+        .ok()
+        .and_then(|s| s.parse::<u64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(1, |d| d.as_nanos() as u64)
+        });
+    eprintln!("BTC_SIGKILL_SEED={seed}");
+    let mut state = seed;
+    let mut next = move || {
+        // SplitMix64: enough to spread kill times; no dependency for a test.
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let delays: Vec<u64> = (0..4).map(|_| 5 + next() % 800).collect();
+    for (i, delay_ms) in delays.into_iter().enumerate() {
         let tag = format!("k{i}");
         let (out, log) = (format!("{tag}.bt"), format!("{tag}.json"));
         let mut args = vec!["design"];

@@ -10,7 +10,7 @@
 use bt_eval::cedrata;
 use bt_eval::checkpoint::write_atomic;
 use bt_eval::session::{DesignSession, SessionConfig};
-use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator, ParEvaluator};
+use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator};
 use bt_grammar::Tree;
 use bt_runtime::{Profile, Program};
 use std::path::{Path, PathBuf};
@@ -286,23 +286,13 @@ impl Design {
     fn run(self, args: &Args) -> u8 {
         let base = self.base;
         let profile = self.profile;
-        // The simulator behind the Evaluator: one run per (tree, seed), rayon over the batch.
-        // A run that cannot be made (placement) scores the worst objective.
-        let engine_name = args.engine.clone();
-        let simulator = ParEvaluator(move |tree: &Tree, seed: u64| {
-            let program = Program::new(tree, profile);
-            // Only the sensors the tree's reachable modules read (same result, less work).
-            let cfg = RunConfig {
-                sensing: super::simulate::sensing(tree, &profile),
-                ..base.with_seed(seed)
-            };
-            // The engine name was checked before the design started.
-            match super::engine::select(&engine_name, &program) {
-                Ok(engine) => swarm_sim::run(&program, engine.tick_engine(), &cfg)
-                    .map_or(f64::NEG_INFINITY, |r| r.objective),
-                Err(_) => f64::NEG_INFINITY,
-            }
-        });
+        // The simulator behind the Evaluator: each distinct tree of a batch is prepared and
+        // compiled once, then every (tree, seed) run goes to rayon.
+        let simulator = SimEvaluator {
+            base,
+            profile,
+            engine: args.engine.clone(),
+        };
         let config = SessionConfig {
             settings: self.settings.clone(),
             checkpoint: self.checkpoint.clone(),
@@ -659,5 +649,66 @@ mod methods {
             mean: r.best_fitness,
             instances: seeds,
         })
+    }
+}
+
+/// The simulator-backed [`bt_eval::Evaluator`]: one `Program` and one engine (one JIT
+/// compilation) per distinct tree of a batch, then all runs of the batch in parallel. A run
+/// that cannot be made (placement, a tree the JIT refuses) scores the worst objective.
+struct SimEvaluator {
+    base: RunConfig,
+    profile: bt_runtime::Profile,
+    /// Checked before the design starts.
+    engine: String,
+}
+
+impl bt_eval::Evaluator for SimEvaluator {
+    fn evaluate(&self, jobs: &[bt_eval::Job<'_>]) -> Vec<f64> {
+        use rayon::prelude::*;
+        // Distinct trees in order of first appearance; a batch repeats each tree once per seed.
+        let mut trees: Vec<&Tree> = Vec::new();
+        let which: Vec<usize> = jobs
+            .iter()
+            .map(|j| {
+                match trees
+                    .iter()
+                    .position(|t| std::ptr::eq(*t, j.tree) || t.same(j.tree))
+                {
+                    Some(i) => i,
+                    None => {
+                        trees.push(j.tree);
+                        trees.len() - 1
+                    }
+                }
+            })
+            .collect();
+        let programs: Vec<(Program, RunConfig)> = trees
+            .par_iter()
+            .map(|tree| {
+                // Only the sensors the tree's reachable modules read (same result, less work).
+                let cfg = RunConfig {
+                    sensing: super::simulate::sensing(tree, &self.profile),
+                    ..self.base
+                };
+                (Program::new(tree, self.profile), cfg)
+            })
+            .collect();
+        let engines: Vec<Option<super::engine::Engine<'_>>> = programs
+            .par_iter()
+            .map(|(program, _)| super::engine::select(&self.engine, program).ok())
+            .collect();
+        jobs.par_iter()
+            .zip(which.par_iter())
+            .map(|(job, &t)| {
+                let (program, cfg) = &programs[t];
+                match &engines[t] {
+                    Some(engine) => {
+                        swarm_sim::run(program, engine.tick_engine(), &cfg.with_seed(job.seed))
+                            .map_or(f64::NEG_INFINITY, |r| r.objective)
+                    }
+                    None => f64::NEG_INFINITY,
+                }
+            })
+            .collect()
     }
 }
