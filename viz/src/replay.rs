@@ -59,11 +59,7 @@ fn pack(trace: &Trace) -> (usize, usize, Vec<u8>, Vec<u8>) {
         .map(|r| r.robot as usize + 1)
         .max()
         .unwrap_or(0);
-    let frames = if robots == 0 {
-        0
-    } else {
-        trace.rows.len() / robots
-    };
+    let frames = trace.rows.len().checked_div(robots).unwrap_or(0);
     let mut poses = Vec::with_capacity(frames * robots * 6);
     let mut objective = Vec::with_capacity(frames * 4);
     for f in 0..frames {
