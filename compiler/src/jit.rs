@@ -13,17 +13,27 @@
 //! - control flow: each control node is a chain of blocks, one per child, with the
 //!   early exits of `sequence`/`selector`;
 //! - memory nodes: `sequence*`/`selector*` load their slot from the memory pointer, enter
-//!   their body through a jump table at the remembered child, and store the index of a
+//!   their body at the remembered child (a compare chain for up to
+//!   four children, a jump table beyond), and store the index of a
 //!   running child or 0 exactly where the interpreter does;
 //! - return values: statuses are `i8` values (0 success, 1 failure, 2 running); a status
 //!   known at compile time (a constant condition, `exploration` always running) is a
 //!   constant, and the branches on it are decided while compiling, so code behind it is
 //!   never emitted;
-//! - cheap leaves are inlined: floor conditions read the filtered ground reading and compare
-//!   it in IR, calling the RNG helper only when the floor matches (as the interpreter draws
-//!   only then); `fixed_probability` calls only the RNG helper (or nothing, for `beta` 0 or
-//!   1, which draw nothing); `receiving_signal` calls only the buffer test. Actions and the
-//!   neighbour-count conditions call the runtime's leaf functions.
+//! - leaves never go through a generic "tick leaf i" call: each module kind is resolved
+//!   at compile time ([`bt_runtime::abi`] documents the table). `stop` and `emit_signal`
+//!   are stores into the robot's output; floor conditions load the ground reading and
+//!   compare it in IR; `fixed_probability` and the floors' `bernoulli(beta)` are one call
+//!   of the draw helper and a compare (no call at all for `beta` 0 or 1, which draw
+//!   nothing; floors draw only when the floor matches, as the interpreter); exploration's
+//!   WALK tick without a possible obstacle is two stores. Everything else calls its
+//!   module's own entry point with the parameters as immediates and, for the modules with
+//!   state, the leaf's state pointer — no null, bounds or module checks, since the program
+//!   is bound at compile time and the engine sizes the robot before each tick.
+//!
+//! Why this much: the compiled control flow is ~30 instructions per tick, so a generic
+//! leaf call (null checks, two bounds checks and a match on the module, ~24 instructions)
+//! was most of the JIT's cost; see `benches/jit.rs` for the figures.
 //!
 //! A [`JitEngine`] owns its compiled code and a copy of the [`Program`] it was compiled
 //! from; pass [`JitEngine::program`] to the simulator. Given any other program it checks
@@ -653,12 +663,8 @@ impl FunctionTranslator<'_> {
                 return St::Known(STATUS_SUCCESS);
             }
             Module::Exploration { tau } => {
-                let state = self.state(leaf);
-                let tau = self.b.ins().iconst(types::I32, tau as i64);
-                self.call(
-                    self.abi.exploration,
-                    &[self.robot, self.program_ptr, state, tau],
-                )
+                self.exploration(leaf, tau);
+                return St::Known(STATUS_RUNNING);
             }
             Module::Grouping { nmin, nmax, alpha } | Module::Isolation { nmin, nmax, alpha } => {
                 let f = if matches!(module, Module::Grouping { .. }) {
@@ -782,6 +788,51 @@ impl FunctionTranslator<'_> {
         self.b.ins().jump(join, &[BlockArg::Value(v)]);
         self.b.switch_to_block(join);
         St::Dyn(self.b.block_params(join)[0])
+    }
+
+    /// `exploration(tau)` (always RUNNING): the WALK tick without a possible obstacle in
+    /// IR (both wheels at full speed, no draw), everything else through `btc_exploration`
+    /// — exactly `exploration_step`, which starts that tick with the same two stores.
+    fn exploration(&mut self, leaf: u32, tau: u32) {
+        let state = self.state(leaf);
+        let flags = MemFlagsData::trusted();
+        let turning = self
+            .b
+            .ins()
+            .load(types::I8, flags, state, offset(abi::STATE_TURNING_OFFSET));
+        let walk = self.b.create_block();
+        let slow = self.b.create_block();
+        let fast = self.b.create_block();
+        let join = self.b.create_block();
+        self.b.ins().brif(turning, slow, &[], walk, &[]);
+
+        self.b.switch_to_block(walk);
+        let value = self.b.ins().load(
+            types::F64,
+            flags,
+            self.robot,
+            offset(abi::VIEW_PROXIMITY_VALUE_OFFSET),
+        );
+        // `ObstacleInFront()` needs `value >= 0.5` (false for NaN, as in Rust).
+        let maybe_obstacle = self.fcmp(FloatCC::GreaterThanOrEqual, value, abi::OBSTACLE_VALUE_MIN);
+        self.b.ins().brif(maybe_obstacle, slow, &[], fast, &[]);
+
+        self.b.switch_to_block(fast);
+        let v = self
+            .b
+            .ins()
+            .f64const(self.program.profile().max_wheel_speed_cm_s);
+        self.store_robot(v, abi::OUT_LEFT_OFFSET);
+        self.store_robot(v, abi::OUT_RIGHT_OFFSET);
+        self.b.ins().jump(join, &[]);
+
+        self.b.switch_to_block(slow);
+        let tau = self.b.ins().iconst(types::I32, tau as i64);
+        let args = [self.robot, self.program_ptr, state, tau];
+        self.call(self.abi.exploration, &args);
+        self.b.ins().jump(join, &[]);
+
+        self.b.switch_to_block(join);
     }
 
     /// `Output::stop`: both wheels 0.0.

@@ -30,7 +30,10 @@
 //! emits code in the same process):
 //! - [`VIEW_GROUND_OFFSET`]: `f64`, the filtered ground reading 0.0 / 0.5 / 1.0 (read);
 //! - [`OUT_LEFT_OFFSET`], [`OUT_RIGHT_OFFSET`]: `f64`, this tick's wheel speeds (written);
-//! - [`OUT_SIGNAL_OFFSET`]: `u8`, this tick's signal (written).
+//! - [`OUT_SIGNAL_OFFSET`]: `u8`, this tick's signal (written);
+//! - [`VIEW_PROXIMITY_VALUE_OFFSET`]: `f64`, the aggregated proximity magnitude (read);
+//! - from a leaf state pointer, [`STATE_TURNING_OFFSET`]: `bool`, exploration's TURN flag
+//!   (read).
 //!
 //! # Functions (register each with the JIT builder under its name, see [`symbols`])
 //! One entry point per module kind that needs the runtime, resolved at compile time: it
@@ -66,6 +69,11 @@
 //!   white `g >= 0.95`); if it does not match, FAILURE **without** a draw; else
 //!   `bernoulli(beta)`.
 //! - `fixed_probability(beta)`: `bernoulli(beta)`.
+//! - `exploration(tau)`, its most common tick only: WALK (state not turning) with no
+//!   obstacle possible (proximity value not `>= 0.5`, so `ObstacleInFront()` is false
+//!   without computing the angle) stores the profile's full speed into both wheels and is
+//!   RUNNING, with no draw; every other tick calls `btc_exploration`, which repeats those
+//!   two stores (same values) before it decides.
 //! - `bernoulli(p)` is [`modules::bernoulli`] unrolled for a constant `p`: SUCCESS without a
 //!   draw for `p >= 1`, FAILURE without a draw for `p <= 0` or NaN, else
 //!   `btc_draw(robot) < p`.
@@ -100,6 +108,14 @@ pub const STATUS_RUNNING: u8 = Status::Running as u8;
 
 /// Offset of the filtered ground reading (`f64`) from the robot pointer.
 pub const VIEW_GROUND_OFFSET: usize = offset_of!(Robot, view) + view::GROUND_FIELD_OFFSET;
+/// Offset of the aggregated proximity magnitude (`f64`) from the robot pointer.
+pub const VIEW_PROXIMITY_VALUE_OFFSET: usize =
+    offset_of!(Robot, view) + view::PROXIMITY_VALUE_FIELD_OFFSET;
+/// The proximity value from which `View::obstacle_in_front` looks at the angle
+/// (`ObstacleInFront()`: Value >= 0.5); below it there is no obstacle in front.
+pub const OBSTACLE_VALUE_MIN: f64 = 0.5;
+/// Offset of exploration's TURN flag (`bool`, one byte) from a leaf state pointer.
+pub const STATE_TURNING_OFFSET: usize = offset_of!(LeafState, turning);
 /// Offset of this tick's left wheel speed (`f64`) from the robot pointer.
 pub const OUT_LEFT_OFFSET: usize = offset_of!(Robot, out) + offset_of!(Output, left);
 /// Offset of this tick's right wheel speed (`f64`) from the robot pointer.
@@ -660,6 +676,45 @@ mod tests {
         unsafe {
             assert_eq!(btc_action_tick(&mut r, &program, 9), STATUS_FAILURE);
             assert_eq!(btc_condition_tick(&mut r, &program, 9), STATUS_FAILURE);
+        }
+    }
+
+    #[test]
+    fn the_obstacle_threshold_is_the_views() {
+        let mut v = View::new(&Profile::paper());
+        let mut s = crate::RawSensors::default();
+        s.proximity[0] = OBSTACLE_VALUE_MIN + 0.01;
+        v.update(0, &s);
+        assert!(v.proximity_value() >= OBSTACLE_VALUE_MIN && v.obstacle_in_front());
+        s.proximity[0] = OBSTACLE_VALUE_MIN - 0.01;
+        v.update(0, &s);
+        assert!(v.proximity_value() < OBSTACLE_VALUE_MIN && !v.obstacle_in_front());
+    }
+
+    #[test]
+    fn offsets_address_the_fields() {
+        let tree = bt_grammar::parse_and_check("sequence { exploration(tau = 3) }").expect("valid");
+        let program = Program::new(&tree, Profile::paper());
+        let mut r = Robot::new(&program, 0, 1);
+        r.out.left = 1.5;
+        r.out.right = -2.5;
+        r.out.signal = 4;
+        r.leaf_state[0].turning = true;
+        let base = &r as *const Robot as *const u8;
+        unsafe {
+            assert_eq!(*(base.add(OUT_LEFT_OFFSET) as *const f64), 1.5);
+            assert_eq!(*(base.add(OUT_RIGHT_OFFSET) as *const f64), -2.5);
+            assert_eq!(*base.add(OUT_SIGNAL_OFFSET), 4);
+            assert_eq!(
+                *(base.add(VIEW_GROUND_OFFSET) as *const f64),
+                r.view.ground()
+            );
+            assert_eq!(
+                *(base.add(VIEW_PROXIMITY_VALUE_OFFSET) as *const f64),
+                r.view.proximity_value()
+            );
+            let state = r.leaf_state.as_ptr() as *const u8;
+            assert_eq!(*state.add(STATE_TURNING_OFFSET), 1);
         }
     }
 

@@ -153,6 +153,9 @@ pub fn signal_matches(message: u8, query: u8) -> bool {
 /// Byte offset of the filtered ground reading (`f64`) in a [`View`], for compiled code
 /// that reads it directly (`crate::abi::VIEW_GROUND_OFFSET`).
 pub(crate) const GROUND_FIELD_OFFSET: usize = std::mem::offset_of!(View, ground);
+/// Byte offset of the aggregated proximity magnitude (`f64`) in a [`View`]
+/// (`crate::abi::VIEW_PROXIMITY_VALUE_OFFSET`).
+pub(crate) const PROXIMITY_VALUE_FIELD_OFFSET: usize = std::mem::offset_of!(View, proximity_value);
 
 /// The robot's view (DAO). All fields are derived from raw readings only.
 #[derive(Clone, Debug)]
