@@ -91,16 +91,22 @@
 //! R's random streams are not reproduced, so runs agree with R
 //! statistically, not run by run. Not implemented: `maxTime` mode,
 //! capping, dependent domains, post-selection (off by default in 3.5
-//! anyway), repair functions, testing. The command-line plumbing is here
-//! for `btc irace`: [`scenario_file`] reads scenario files and resolves
-//! irace's options (paths relative to the scenario file, as irace does),
-//! [`TargetRunner`] runs an external target runner with irace's protocol,
-//! several at once; [`random_search`] is the baseline with the same budget. Where irace 3.5 has an apparent slip, we
+//! anyway), repair functions, testing. Where irace 3.5 has an apparent slip, we
 //! follow the spec's intent and say so in the code: without
 //! `sampleInstances`, the elitist race's past instances are `1..next-1`
 //! (3.5 repeats entry `next`); log-scale back-transforms are clamped to the
 //! domain (as 4.x does) instead of failing an assertion. Strings are
 //! compared bytewise in conditions (R uses the locale's collation).
+//!
+//! ## Command-line plumbing
+//!
+//! For `btc irace`, a drop-in for R irace's command line: [`scenario_file`]
+//! reads scenario files and resolves irace's options into a [`Setup`]
+//! (paths in a scenario file are relative to its directory, as in irace);
+//! [`TargetRunner`] is an [`Evaluator`] that runs an external target runner
+//! with irace's protocol, several at once, costs in job order; and
+//! [`random_search()`] is the baseline irace is compared with (same budget,
+//! same evaluator).
 
 pub mod elimination;
 pub mod expr;
