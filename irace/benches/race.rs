@@ -4,8 +4,13 @@
 //! `cargo bench -p irace --bench race`
 //!
 //! R irace 3.5 needs about 0.4–1.9 ms per experiment for this kind of task.
+//!
+//! Also: the cost of one call of an external target runner through
+//! [`TargetRunner`] (process start, argument building, output parsing) with
+//! a runner that only prints a number, one and two at once.
 
-use irace::{Irace, Job, Parameter, ParameterSpace, Scenario};
+use irace::{Configuration, Evaluator, Irace, Job, Parameter, ParameterSpace, Scenario};
+use irace::{TargetRunner, Value};
 use std::time::Instant;
 
 fn bench(name: &str, space: &ParameterSpace, budget: u64, seeds: u64) {
@@ -45,6 +50,52 @@ fn bench(name: &str, space: &ParameterSpace, budget: u64, seeds: u64) {
     );
 }
 
+/// Wall time per job of `TargetRunner` with a trivial `#!/bin/sh` runner.
+fn bench_runner(space: &ParameterSpace, parallel: usize, jobs_n: usize) {
+    let dir = std::env::temp_dir().join(format!("irace-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let prog = dir.join("runner");
+    std::fs::write(&prog, "#!/bin/sh\necho 1\n").unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&prog, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let instances = vec!["inst-001".to_string()];
+    let configs: Vec<Configuration> = (1..=jobs_n as u32)
+        .map(|id| Configuration {
+            id,
+            values: vec![
+                Value::Cat(1),
+                Value::Int(42),
+                Value::Real(-2.0),
+                Value::Real(3.0),
+            ],
+            parent: None,
+        })
+        .collect();
+    let jobs: Vec<Job<'_>> = configs
+        .iter()
+        .map(|c| Job {
+            configuration: c,
+            instance: 0,
+            seed: 1,
+            entry: 0,
+        })
+        .collect();
+    let mut r = TargetRunner::new(space, prog, dir.clone(), &instances);
+    r.parallel = parallel;
+    let t0 = Instant::now();
+    let costs = r.evaluate(&jobs).unwrap();
+    let dt = t0.elapsed().as_secs_f64();
+    assert_eq!(costs.len(), jobs_n);
+    println!(
+        "target runner `echo 1`, parallel {parallel}: {jobs_n} jobs  {:>7.3} ms per job",
+        dt * 1e3 / jobs_n as f64
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn main() {
     let bench_space = ParameterSpace::parse(
         "algo \"--algo \" c (a, b, c)\nn \"--n \" i (1, 100)\nx \"--x \" r (-5.0, 5.0)\n\
@@ -68,4 +119,6 @@ fn main() {
     }
     let big = ParameterSpace::new(params, vec![]).unwrap();
     bench("30 parameters, conditional", &big, 20_000, 3);
+    bench_runner(&bench_space, 1, 500);
+    bench_runner(&bench_space, 2, 500);
 }
