@@ -146,6 +146,8 @@ pub struct World {
     trig_of: Vec<f64>,
     /// Per robot, the 8 proximity rays' world-frame unit directions this tick.
     rays: Vec<[(f64, f64); 8]>,
+    /// The heading `rays` were computed for (NaN: none yet).
+    rays_of: Vec<f64>,
     old_x: Vec<f64>,
     old_y: Vec<f64>,
     /// This tick's target velocity (world frame) and turning rate per robot.
@@ -187,6 +189,7 @@ impl World {
             sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
             trig_of: poses.iter().map(|p| p.2).collect(),
             rays: vec![[(0.0, 0.0); 8]; n],
+            rays_of: vec![f64::NAN; n],
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
             targets: vec![(0.0, 0.0, 0.0); n],
@@ -456,8 +459,12 @@ impl World {
         self.near_pairs.clear();
         for i in 0..n {
             let (s, c) = self.sin_cos(i);
-            for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
-                self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+            // The ray directions depend on the heading only: kept while it does not change.
+            if self.rays_of[i].to_bits() != self.theta[i].to_bits() || self.theta[i].is_nan() {
+                for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
+                    self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+                }
+                self.rays_of[i] = self.theta[i];
             }
             self.prox_dist[i] = [f64::INFINITY; 8];
             self.sensors[i].packets.clear();
