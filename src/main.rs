@@ -32,7 +32,7 @@ enum Command {
     Design(cmd::design::Args),
     /// Print the grammar as grammatical evolution sees it.
     Grammar(cmd::grammar::Args),
-    /// Run Iterated F-race tools (parameter files, target runner).
+    /// Tune any target runner with Iterated F-race (drop-in for R irace's command line).
     Irace(cmd::irace::Args),
     /// Draw a tree as SVG or Graphviz dot.
     Render(cmd::render::Args),
