@@ -10,6 +10,21 @@
 //!    time per run with each engine, next to the compile time.
 //!
 //! `BTC_BENCH_TREES` and `BTC_BENCH_TICKS` scale it down for a quick look.
+//!
+//! Wall time is noisy on a shared machine; instruction counts are not. For them run one
+//! engine under `valgrind --tool=callgrind` with `BTC_BENCH_ONLY=interp|jit` (tick_root
+//! only) or `sim-interp|sim-jit` (whole simulations), `BTC_BENCH_SET=cheap` for the
+//! cheap-leaf shapes, at two `BTC_BENCH_TICKS` values, and divide the difference.
+//! `BTC_BENCH_DUMP=DIR` writes the machine code of five trees for `objdump -b binary`.
+//!
+//! Figures (2026-12-14, 100 trees, paper profile, instructions per `tick_root`):
+//! | set | interpreter | JIT (generic leaf calls) | JIT (per-module ABI, inlined leaves) |
+//! |---|---|---|---|
+//! | cheap leaves (control flow) | 244 | 135 (1.8x) | 69 (3.6x) |
+//! | all modules | 263 | 163 (1.6x) | 117 (2.3x) |
+//!
+//! Whole simulations: 3 597 (interpreter) vs 3 486 (JIT) instructions per robot-tick; the
+//! tree is a few per cent of a simulation step.
 
 use bt_compiler::jit;
 use bt_grammar::{Leaf, LeafKind, ModuleId, Node, NodeKind, Tree};

@@ -1011,6 +1011,31 @@ mod tests {
     }
 
     #[test]
+    fn inlined_leaves_call_nothing() {
+        // stop and emit_signal are stores, floors with beta = 1 a load and compares (no
+        // draw), so these trees compile to straight-line code without a single call.
+        for src in [
+            "sequence { emit_signal(s = 3) stop }",
+            "selector { black_floor(beta = 1.0) sequence { white_floor(beta = 1.0) stop } grey_floor(beta = 1.0) }",
+        ] {
+            let e = engine(src, Profile::paper());
+            assert!(!e.clif().contains("call"), "{src}\n{}", e.clif());
+            let p = e.program().clone();
+            agree(&p, &e, 5, 500);
+        }
+        // exploration calls its entry point only off the WALK-without-obstacle path, and a
+        // fixed probability strictly between 0 and 1 calls only the draw helper.
+        let e = engine(
+            "selector { fixed_probability(beta = 0.5) exploration(tau = 5) }",
+            Profile::automode(),
+        );
+        let clif = e.clif();
+        assert_eq!(clif.matches("call fn").count(), 2, "{clif}");
+        let p = e.program().clone();
+        agree(&p, &e, 6, 2000);
+    }
+
+    #[test]
     fn agrees_with_the_interpreter_on_hand_trees() {
         let trees = [
             "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }",
