@@ -247,6 +247,17 @@ fn summary(v: &[f64]) -> Summary {
     }
 }
 
+/// The sensors the simulator must compute for `tree`: those its reachable modules read
+/// (skipping the others changes no result, only the cost).
+pub(crate) fn sensing(
+    tree: &bt_grammar::Tree,
+    profile: &bt_runtime::Profile,
+) -> swarm_sim::Sensing {
+    use bt_compiler::analysis::{Analysis, SensorNeeds};
+    let n = SensorNeeds::of_tree(tree, &Analysis::new(tree, profile));
+    swarm_sim::Sensing::new(n.proximity, n.ground, n.messages, n.neighbour_count)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,15 +272,4 @@ mod tests {
         let s = summary(&[7.0]);
         assert_eq!((s.mean, s.median, s.sd), (7.0, 7.0, 0.0));
     }
-}
-
-/// The sensors the simulator must compute for `tree`: those its reachable modules read
-/// (skipping the others changes no result, only the cost).
-pub(crate) fn sensing(
-    tree: &bt_grammar::Tree,
-    profile: &bt_runtime::Profile,
-) -> swarm_sim::Sensing {
-    use bt_compiler::analysis::{Analysis, SensorNeeds};
-    let n = SensorNeeds::of_tree(tree, &Analysis::new(tree, profile));
-    swarm_sim::Sensing::new(n.proximity, n.ground, n.messages, n.neighbour_count)
 }
