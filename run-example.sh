@@ -11,6 +11,15 @@ if ! command -v cargo >/dev/null 2>&1; then
     echo "error: btc needs a Rust toolchain (cargo); see https://rustup.rs" >&2
     exit 1
 fi
+# Chromium is only needed by the replay's browser test (`cargo test`); install it where we can.
+if ! command -v chromium >/dev/null 2>&1; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null \
+            || echo "note: could not install chromium; the browser test will be skipped" >&2
+    else
+        echo "note: install Debian's chromium for the replay's browser test (apt-get install chromium)" >&2
+    fi
+fi
 cargo build --release --quiet
 btc=./target/release/btc
 out=example-output
