@@ -358,7 +358,7 @@ impl GeRun {
             self.started = true;
             self.initial(ev)
         };
-        if self.cfg.budget - self.runs_used < self.cfg.seeds_per_evaluation as u64
+        if self.cfg.budget.saturating_sub(self.runs_used) < self.cfg.seeds_per_evaluation as u64
             || self
                 .cfg
                 .max_generations
