@@ -221,10 +221,23 @@ pub fn dot(tree: &Tree, dead: &NodeMarks) -> String {
     let mut s =
         String::from("digraph bt {\n  node [fontname=\"monospace\"];\n  edge [arrowhead=none];\n");
     for n in &nodes {
-        let shape = match n.shape {
-            Shape::Control => "box",
-            Shape::Action => "box, style=\"rounded,filled\", fillcolor=\"#dbeafe\"",
-            Shape::Condition => "ellipse, style=filled, fillcolor=\"#fef3c7\"",
+        let dead = is_dead(n.index);
+        // One `style` per node: Graphviz keeps only the last one given.
+        let (shape, style, fill) = match n.shape {
+            Shape::Control => ("box", "solid", "white"),
+            Shape::Action => ("box", "rounded,filled", "#dbeafe"),
+            Shape::Condition => ("ellipse", "filled", "#fef3c7"),
+        };
+        let style = match (dead, n.shape) {
+            (true, Shape::Control) => "dashed".to_string(),
+            (true, Shape::Action) => "rounded,filled,dashed".to_string(),
+            (true, Shape::Condition) => "filled,dashed".to_string(),
+            (false, _) => style.to_string(),
+        };
+        let (fill, colour) = if dead {
+            ("#f2f2f2", "gray")
+        } else {
+            (fill, "black")
         };
         let label = n
             .lines
@@ -232,16 +245,10 @@ pub fn dot(tree: &Tree, dead: &NodeMarks) -> String {
             .map(|l| l.replace('\\', "\\\\").replace('"', "\\\""))
             .collect::<Vec<_>>()
             .join("\\n");
-        let dead_attr = if is_dead(n.index) {
-            ", color=gray, fontcolor=gray, style=dashed"
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            s,
-            "  n{} [label=\"{label}\", shape={shape}{dead_attr}];",
-            n.index
+        let shape = format!(
+            "{shape}, style=\"{style}\", fillcolor=\"{fill}\", color={colour}, fontcolor={colour}"
         );
+        let _ = writeln!(s, "  n{} [label=\"{label}\", shape={shape}];", n.index);
     }
     for n in &nodes {
         if let Some(p) = n.parent {
@@ -309,5 +316,13 @@ mod tests {
         let d = dot(&tree, &[]);
         assert_eq!(d.matches("[label=").count(), tree.root.size());
         assert_eq!(d.matches(" -> ").count(), tree.root.size() - 1);
+        // Graphviz keeps only the last `style` of a node: exactly one per node line.
+        let mut dead = vec![false; tree.root.size()];
+        dead[7] = true;
+        let d = dot(&tree, &dead);
+        for line in d.lines().filter(|l| l.contains("[label=")) {
+            assert_eq!(line.matches("style=").count(), 1, "{line}");
+        }
+        assert!(d.contains("filled,dashed") || d.contains("rounded,filled,dashed"));
     }
 }
