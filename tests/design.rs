@@ -442,3 +442,31 @@ fn json_summary_is_one_line() {
     assert_eq!(std::fs::read_dir(&d).expect("dir").count(), 0);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Regression: a run refused for its settings (before any simulation) left a checkpoint
+/// that then blocked every fresh run in the same directory.
+#[test]
+fn a_refused_run_does_not_block_the_next_one() {
+    let d = temp_dir("refused");
+    let mut refused = vec!["design", "--method", "irace", "--budget", "1"];
+    refused.extend_from_slice(TINY);
+    let r = btc(&d, &refused, &[]);
+    assert_eq!(r.status.code(), Some(1), "{}", text(&r));
+    assert!(d
+        .join("btc-design-irace-marker-aggregation-1.ckpt")
+        .exists());
+    // Same settings but the budget, same default checkpoint directory.
+    let mut fine = vec![
+        "design",
+        "--method",
+        "irace",
+        "--budget",
+        "400",
+        "--iterations",
+        "2",
+    ];
+    fine.extend_from_slice(TINY);
+    let ok = btc(&d, &fine, &[]);
+    assert_eq!(ok.status.code(), Some(0), "{}", text(&ok));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -200,9 +200,17 @@ impl Checkpoint {
 
     /// The log of an unfinished run checkpointed in `dir`, if there is one: starting a
     /// fresh run there would throw its work away.
+    ///
+    /// A run that stopped before it finished any work (no iteration logged, an empty
+    /// journal: e.g. refused for its settings) holds nothing to lose, and does not count.
     pub fn unfinished(dir: &Path) -> Option<DesignLog> {
         let text = fs::read_to_string(dir.join(LOG)).ok()?;
-        DesignLog::from_json(&text).ok().filter(|l| !l.finished)
+        let log = DesignLog::from_json(&text).ok().filter(|l| !l.finished)?;
+        let journal_empty = fs::metadata(dir.join(JOURNAL)).map_or(true, |m| m.len() == 0);
+        if log.iterations.is_empty() && journal_empty {
+            return None;
+        }
+        Some(log)
     }
 
     pub fn dir(&self) -> &Path {
