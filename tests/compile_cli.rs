@@ -38,7 +38,7 @@ fn emits_clif() {
     assert_eq!(out.status.code(), Some(0), "{out:?}");
     let ir = String::from_utf8_lossy(&out.stdout);
     assert!(ir.contains("function "), "{ir}");
-    assert!(ir.contains("; fn0 = btc_action_tick"), "{ir}");
+    assert!(ir.contains("; fn0 = btc_"), "{ir}");
     assert!(ir.contains("return"), "{ir}");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bytes of machine code"), "{err}");

@@ -206,16 +206,21 @@ function plot(f){
 const key=document.getElementById("key");key.innerHTML="signal:"+SIG.map((c,i)=>'<span style="background:'+c+'"></span>'+(i?i:"none")).join("");
 document.getElementById("ticks").textContent=Math.max(0,F-1);
 const scrub=document.getElementById("scrub");scrub.max=Math.max(0,F-1);
-let frame=0,playing=false,last=null,acc=0;
-function step(ts){
- if(!playing){last=null;return;}
- if(last!==null){acc+=(ts-last)/100*Number(document.getElementById("speed").value);}
- last=ts;const k=Math.floor(acc);if(k>0){acc-=k;frame=Math.min(F-1,frame+k);draw(frame);}
- if(frame>=F-1){playing=false;document.getElementById("play").textContent="Play";return;}
- requestAnimationFrame(step);
-}
+// Playback runs on a timer, not requestAnimationFrame: timers also run in background tabs
+// and under a headless browser's virtual time. At 1x, 10 ticks per second (one tick = 100 ms).
+let frame=0,timer=null,last=0,acc=0;
 const btn=document.getElementById("play");
-btn.onclick=function(){ if(frame>=F-1)frame=0; playing=!playing; btn.textContent=playing?"Pause":"Play"; if(playing)requestAnimationFrame(step); };
+function stop(){if(timer!==null){clearInterval(timer);timer=null;}btn.textContent="Play";}
+function step(){
+ const now=performance.now();acc+=(now-last)/100*Number(document.getElementById("speed").value);last=now;
+ const k=Math.floor(acc);if(k>0){acc-=k;frame=Math.min(F-1,frame+k);draw(frame);}
+ if(frame>=F-1)stop();
+}
+btn.onclick=function(){
+ if(timer!==null){stop();return;}
+ if(frame>=F-1)frame=0;
+ last=performance.now();acc=0;timer=setInterval(step,40);btn.textContent="Pause";
+};
 scrub.oninput=function(){frame=Number(scrub.value);draw(frame);};
 const jump=/^#t=(\d+)$/.exec(location.hash);
 if(jump)frame=Math.min(Math.max(0,F-1),Number(jump[1]));

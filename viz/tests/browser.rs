@@ -111,7 +111,11 @@ fn replay_plays_in_headless_chromium() {
         .unwrap_or(0);
     let error = attr(&dom, "data-error").unwrap_or_default();
     assert_eq!(error, "", "the page threw");
-    assert!(tick > 0, "tick counter did not advance after play: {tick}");
+    // Five virtual seconds at the default 5x speed: 250 ticks (10 per second at 1x).
+    assert!(
+        tick >= 100,
+        "tick counter did not advance after play: {tick}"
+    );
     assert!(
         painted > 1000,
         "the arena was not drawn: {painted} painted samples"
