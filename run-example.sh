@@ -35,7 +35,6 @@ $btc simulate examples/marker-aggregation.bt --mission marker-aggregation --runs
 echo "== design a tree with irace (budget: 2000 simulation runs)"
 $btc design --method irace --mission marker-aggregation --budget 2000 --seed 1 \
     --out "$out/best.bt" --log "$out/run.json" --no-checkpoint
-cat "$out/best.bt"
 
 echo "== pictures"
 $btc render "$out/best.bt" -o "$out/best.svg"
