@@ -1,10 +1,13 @@
 //! Reading a `.bt` tree from a file or stdin, with diagnostics for everything that can go
-//! wrong on the way (missing file, invalid UTF-8, syntax, Cedrata rules). Shared by every
-//! subcommand that takes one tree.
+//! wrong on the way (missing file, too large, invalid UTF-8, syntax, Cedrata rules). Shared
+//! by every subcommand that takes one tree; the reading itself is `btc check`'s
+//! ([`super::check::read_input`]), so every subcommand applies the same size limit and
+//! reports the same way.
 
+use super::check::{read_input, report_unreadable};
 use bt_compiler::diagnostics::{self, Format, Source};
-use bt_grammar::{Problem, Span, Tree};
-use std::io::Read;
+use bt_grammar::Tree;
+use std::path::Path;
 
 /// A tree read and checked, with the name to report it under.
 pub struct Loaded {
@@ -12,49 +15,18 @@ pub struct Loaded {
     pub tree: Tree,
 }
 
-/// Reads `path` (`-` for stdin) as text; the error is already reported.
+/// Reads `path` (`-` for stdin) as text; the error is already reported: exit 2 when it
+/// cannot be read, 1 when it is not a text the parser may read (too large, not UTF-8).
 pub fn read_text(path: &str, format: Format) -> Result<(String, String), u8> {
-    let (name, bytes) = if path == "-" {
-        let mut buf = Vec::new();
-        if let Err(e) = std::io::stdin().read_to_end(&mut buf) {
-            eprintln!("error: cannot read standard input: {e}");
-            return Err(super::USAGE);
-        }
-        ("<stdin>".to_string(), buf)
-    } else {
-        match std::fs::read(path) {
-            Ok(b) => (path.to_string(), b),
-            // A file that cannot be read is a usage error (exit 2), as in `btc check`.
-            Err(e) => {
-                eprintln!("error: cannot read `{path}`: {e}");
-                return Err(super::USAGE);
-            }
-        }
-    };
-    match String::from_utf8(bytes) {
-        Ok(text) => Ok((name, text)),
-        Err(e) => {
-            let at = e.utf8_error().valid_up_to();
-            let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            let p = Problem::error(
-                "invalid-utf8",
-                Span::new(at, at + 1),
-                "the file is not valid UTF-8",
-            )
-            .with_label("invalid byte")
-            .with_note(".bt files are UTF-8 text");
-            // Offsets in the lossy text match up to the first invalid byte.
-            diagnostics::emit(
-                Source {
-                    name: &name,
-                    text: &text,
-                },
-                &[p],
-                format,
-            );
-            Err(super::REJECTED)
-        }
+    let input = read_input(Path::new(path)).map_err(|msg| {
+        report_unreadable(Path::new(path), &msg, format);
+        super::USAGE
+    })?;
+    if let Some(p) = &input.unreadable {
+        diagnostics::emit(input.source(), std::slice::from_ref(p), format);
+        return Err(super::REJECTED);
     }
+    Ok((input.name, input.text))
 }
 
 /// Reads and checks one tree; diagnostics are printed and the exit code returned on error.
