@@ -9,8 +9,10 @@
 use bt_compiler::{automode, btcpp};
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamType, Signal, Value};
 use bt_grammar::{print, ControlKind, Leaf, Node, Tree};
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
+
+mod common;
+use common::btc;
 
 struct SplitMix(u64);
 
@@ -121,18 +123,6 @@ fn library_round_trips_are_the_identity() {
         let back = btcpp::import(&xml).unwrap_or_else(|ps| panic!("{xml}: {ps:?}"));
         assert_eq!(canonical(&back.tree), text, "btcpp, tree {i}");
     }
-}
-
-fn btc(args: &[&str], stdin: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn btc");
-    let _ = child.stdin.take().expect("stdin").write_all(stdin);
-    child.wait_with_output().expect("output")
 }
 
 fn ok_stdout(out: Output) -> String {
