@@ -213,16 +213,18 @@ pub fn run(args: Args) -> u8 {
     super::OK
 }
 
-struct Summary {
-    mean: f64,
-    median: f64,
-    sd: f64,
-    min: f64,
-    max: f64,
+/// The score summary `simulate` and `watch` print.
+pub(crate) struct Summary {
+    pub mean: f64,
+    pub median: f64,
+    pub sd: f64,
+    pub min: f64,
+    pub max: f64,
 }
 
-/// Mean, median, sample standard deviation (0 for one run), min and max.
-fn summary(v: &[f64]) -> Summary {
+/// Mean, median, sample standard deviation (0 for one run), min and max of a non-empty
+/// list of objectives.
+pub(crate) fn summary(v: &[f64]) -> Summary {
     let n = v.len() as f64;
     let mean = v.iter().sum::<f64>() / n;
     let sd = if v.len() > 1 {

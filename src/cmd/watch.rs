@@ -153,14 +153,9 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
             }
         }
     }
-    let mean = scores.iter().sum::<f64>() / scores.len() as f64;
-    let sd = if scores.len() > 1 {
-        (scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (scores.len() - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
-    let min = scores.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let super::simulate::Summary {
+        mean, sd, min, max, ..
+    } = super::simulate::summary(&scores);
     println!(
         "[{n}] {name}: {} on {} runs: mean {mean:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
         cfg.mission.name(),
