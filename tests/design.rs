@@ -411,6 +411,20 @@ fn usage_errors_exit_2_with_a_message() {
             ],
             "--seeds-per-evaluation",
         ),
+        (
+            vec![
+                "design",
+                "--method",
+                "gp",
+                "--mission",
+                "stop",
+                "--budget",
+                "100",
+                "--seeds-per-evaluation",
+                "18446744073709551615",
+            ],
+            "exceeds --budget 100",
+        ),
     ] {
         let o = btc(&d, &args, &[]);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));

@@ -251,6 +251,9 @@ fn bytes_that_are_not_text_are_rejected_with_a_diagnostic() {
         serde_json::from_str(stdout(&out).lines().next().expect("line")).expect("json");
     assert_eq!(v["code"], "invalid-utf8");
     assert_eq!(v["start"], 10);
+    let notes = v["notes"].to_string();
+    assert!(notes.contains("AutoMoDe command line"), "{notes}");
+    assert!(!notes.contains(".bt"), "{notes}");
     let out = btc(&["import", "--from", "btcpp", "-"], b"<root>\xff</root>");
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("invalid-utf8"), "{}", stderr(&out));

@@ -200,6 +200,16 @@ impl Design {
             eprintln!("error: --budget must be at least 1 simulation run");
             return Err(super::USAGE);
         }
+        if let Some(k) = args.seeds_per_evaluation {
+            if k as u64 > args.budget {
+                eprintln!(
+                    "error: --seeds-per-evaluation {k} exceeds --budget {}: one evaluation costs \
+                     {k} simulation runs; give at most {} seeds per evaluation or a larger budget",
+                    args.budget, args.budget
+                );
+                return Err(super::USAGE);
+            }
+        }
         let mut base = RunConfig::new(mission, 0);
         base.noise = noise;
         base.profile = profile;

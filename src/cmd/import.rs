@@ -180,10 +180,20 @@ fn take_trailing_options(args: &mut Args) -> Result<(), String> {
 fn read(args: &Args) -> Result<Text, String> {
     let from_file = |path: &str| -> Result<Text, String> {
         let input = read_input(Path::new(path))?;
+        // `read_input` speaks of `.bt` files; say what this format expects instead.
+        let unreadable = input.unreadable.map(|mut p| {
+            if p.code == "invalid-utf8" {
+                p.notes = vec![match args.from {
+                    From::Automode => "an AutoMoDe command line is ASCII text".to_string(),
+                    From::Btcpp => "BehaviorTree.CPP XML files are read as UTF-8".to_string(),
+                }];
+            }
+            p
+        });
         Ok(Text {
             name: input.name,
             text: input.text,
-            unreadable: input.unreadable,
+            unreadable,
         })
     };
     match (args.from, args.input.as_slice()) {
