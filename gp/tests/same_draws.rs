@@ -1,0 +1,133 @@
+//! The same seed gives the same run as before the compact genome: these digests were
+//! recorded with the `bt_grammar::Tree` individuals (commit 82b5896) and hold every
+//! generation's log, the final population (texts and fitnesses) and the memo, so any change
+//! in an operator's draws, their order or their effect shows up here.
+
+use bt_eval::FnEvaluator;
+use bt_gp::{GpConfig, GpRun, MutationRates, SeedSchedule};
+use bt_grammar::Tree;
+
+/// FNV-1a over the bytes: stable across platforms and Rust versions.
+fn fnv(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The digest of the checkpoint after `cfg` has run from `seed` to its end.
+fn digest(cfg: &GpConfig, seed: u64, fit: fn(&Tree, u64) -> f64) -> (u64, String) {
+    let ev = FnEvaluator(fit);
+    let mut r = GpRun::new(cfg, seed).unwrap();
+    while r.step(&ev).is_some() {}
+    let json = serde_json::to_string(&r.checkpoint()).unwrap();
+    (fnv(&json), r.result().unwrap().best_text)
+}
+
+fn text_length(t: &Tree, _: u64) -> f64 {
+    bt_grammar::print_one_line(t).len() as f64
+}
+
+fn distinct_modules(t: &Tree, seed: u64) -> f64 {
+    let m: std::collections::HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
+    m.len() as f64 + (seed % 7) as f64 * 0.01
+}
+
+#[test]
+fn the_bench_run_is_unchanged() {
+    let cfg = GpConfig {
+        seeds_per_evaluation: 1,
+        budget: u64::MAX / 2,
+        max_generations: Some(500),
+        ..GpConfig::default()
+    };
+    let got = digest(&cfg, 0, text_length);
+    println!("{got:?}");
+    assert_eq!(got.0, 6932013905861506261);
+}
+
+#[test]
+fn a_run_with_every_mutation_often_is_unchanged() {
+    let cfg = GpConfig {
+        seeds_per_evaluation: 3,
+        budget: 30_000,
+        p_subtree: 0.3,
+        p_crossover: 0.6,
+        mutation: MutationRates {
+            uniform: 0.5,
+            shrink: 0.5,
+            node_replacement: 0.7,
+            ephemeral: 0.9,
+        },
+        ..GpConfig::default()
+    };
+    let got = digest(&cfg, 17, distinct_modules);
+    println!("{got:?}");
+    assert_eq!(got.0, 10980978076439718621);
+}
+
+#[test]
+fn a_run_with_fixed_seeds_and_its_memo_is_unchanged() {
+    let cfg = GpConfig {
+        seeds_per_evaluation: 2,
+        budget: 4_000,
+        seed_schedule: SeedSchedule::Fixed,
+        max_generations: Some(300),
+        ..GpConfig::default()
+    };
+    let got = digest(&cfg, 5, distinct_modules);
+    println!("{got:?}");
+    assert_eq!(got.0, 15760444425682208668);
+}
+
+/// Each operator applied 20 000 times to a drifting population from one seed: the digest
+/// of every result's text and of whether it changed.
+fn operator_digest(op: usize) -> u64 {
+    use bt_gp::gen::half_and_half;
+    use bt_gp::{ops, TreeShape};
+    use rand::{Rng, SeedableRng};
+    const SHAPE: TreeShape = TreeShape { p_subtree: 0.5 };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(40 + op as u64);
+    let mut pop: Vec<Tree> = (0..30).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for i in 0..20_000 {
+        let x = rng.random_range(0..pop.len());
+        let y = (x + 1 + rng.random_range(0..pop.len() - 1)) % pop.len();
+        let (mut a, mut b) = (pop[x].clone(), pop[y].clone());
+        let changed = match op {
+            0 => ops::crossover(&mut rng, &mut a, &mut b),
+            1 => ops::uniform(&mut rng, &mut a, SHAPE),
+            2 => ops::shrink(&mut rng, &mut a),
+            3 => ops::node_replacement(&mut rng, &mut a),
+            _ => ops::ephemeral(&mut rng, &mut a),
+        };
+        let text = format!(
+            "{changed} {} {}",
+            bt_grammar::print_one_line(&a),
+            bt_grammar::print_one_line(&b)
+        );
+        h = fnv(&format!("{h}{text}"));
+        pop[x] = a;
+        pop[y] = b;
+        if i % 7 == 0 {
+            let k = rng.random_range(0..pop.len());
+            pop[k] = half_and_half(&mut rng, SHAPE);
+        }
+    }
+    h
+}
+
+#[test]
+fn every_operator_makes_the_same_draws() {
+    let got: Vec<u64> = (0..5).map(operator_digest).collect();
+    println!("{got:?}");
+    assert_eq!(
+        got,
+        [
+            6164825952480223309,
+            3994403061560557378,
+            8577578521832904363,
+            10213871761117572983,
+            17818967500583966010
+        ]
+    );
+}
