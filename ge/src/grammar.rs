@@ -53,7 +53,7 @@ impl std::error::Error for GrammarError {}
 
 /// One element of a flattened choice.
 #[derive(Clone, Debug, PartialEq)]
-enum Item {
+pub(crate) enum Item {
     Lit(String),
     Nt(u32),
     /// Implicit whitespace between two elements of a normal rule's sequence.
@@ -131,8 +131,8 @@ pub struct Grammar {
     pub(crate) min_steps: Vec<u32>,
     pub(crate) prod_max_path: Vec<u32>,
     pub(crate) max_arity: u32,
-    /// Unmerged choices, for [`Grammar::bnf`].
-    display: Vec<Vec<Vec<Item>>>,
+    /// Unmerged choices, for [`Grammar::bnf`] (and the reference mapper of the tests).
+    pub(crate) display: Vec<Vec<Vec<Item>>>,
 }
 
 struct Compiler<'g> {

@@ -415,3 +415,159 @@ mod acceptance {
         assert_eq!(arities.len(), 3);
     }
 }
+
+/// The mapper must not drift: same genome, same text or same invalid reason, bit for bit.
+#[cfg(test)]
+mod reference {
+    use super::*;
+    use crate::grammar::Item;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// What a mapping is judged by: the text and the codons read, or the reason. (The
+    /// fast loop reports the grammar's depth bound, not the depth reached.)
+    type Outcome = Result<(String, usize), Invalid>;
+
+    /// PonyGE2's leftmost derivation, written as plainly as possible over the *unmerged*
+    /// choices, so that it shares no table with the fast loops: a stack of items, depth
+    /// per entry, `codon mod k`, a separator written before a terminal when one is pending
+    /// and the text is not empty. It matches the merged tables for grammars without empty
+    /// string literals (bt.pest has none).
+    fn reference_map(g: &Grammar, genome: &[u32], limits: MapLimits) -> Outcome {
+        let n = genome.len();
+        let readable = n.saturating_mul(limits.max_wraps.saturating_add(1));
+        let mut stack: Vec<(&Item, usize)> = Vec::new();
+        let start = Item::Nt(g.start);
+        stack.push((&start, 1));
+        let (mut out, mut pending, mut used) = (String::new(), false, 0usize);
+        let mut counts = vec![0usize; g.limits.len()];
+        while let Some((item, depth)) = stack.pop() {
+            match item {
+                Item::Sep => pending = true,
+                Item::Lit(s) if s.is_empty() => {}
+                Item::Lit(s) => {
+                    if pending && !out.is_empty() {
+                        out.push_str(&g.sep);
+                    }
+                    out.push_str(s);
+                    pending = false;
+                }
+                Item::Nt(id) => {
+                    if depth > limits.max_depth {
+                        return Err(Invalid::TooDeep {
+                            max: limits.max_depth,
+                        });
+                    }
+                    if used >= readable {
+                        return Err(Invalid::CodonsExhausted { used });
+                    }
+                    let name = g.nts[*id as usize].name.as_str();
+                    if let Some(i) = g.limits.iter().position(|l| l.rule == name) {
+                        counts[i] += 1;
+                        if counts[i] > g.limits[i].max {
+                            return Err(Invalid::TooMany {
+                                what: g.limits[i].what,
+                                max: g.limits[i].max,
+                            });
+                        }
+                    }
+                    let alts = &g.display[*id as usize];
+                    let alt = &alts[genome[used % n] as usize % alts.len()];
+                    used += 1;
+                    for it in alt.iter().rev() {
+                        stack.push((it, depth + 1));
+                    }
+                }
+            }
+        }
+        Ok((out, used))
+    }
+
+    /// The seeded genomes both checks use: 1 in 10 short (exhaustion), the rest U[100,300]
+    /// codons in 0..=1000; 1 in 50 read with 2 wraps, 1 in 50 under a depth limit of 5
+    /// (the depth-tracking loop).
+    fn cases(n: usize) -> impl Iterator<Item = (Vec<u32>, MapLimits)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(20261214);
+        (0..n).map(move |i| {
+            let len = if i % 10 == 0 {
+                rng.random_range(0..40)
+            } else {
+                rng.random_range(100..=300)
+            };
+            let genome: Vec<u32> = (0..len).map(|_| rng.random_range(0..=1000)).collect();
+            let limits = match i % 50 {
+                7 => MapLimits {
+                    max_wraps: 2,
+                    ..MapLimits::default()
+                },
+                13 => MapLimits {
+                    max_depth: 5,
+                    ..MapLimits::default()
+                },
+                _ => MapLimits::default(),
+            };
+            (genome, limits)
+        })
+    }
+
+    fn outcome(g: &Grammar, genome: &[u32], limits: MapLimits, s: &mut Scratch) -> Outcome {
+        g.map(genome, limits, s)
+            .map(|m| (s.text.clone(), m.used_codons))
+    }
+
+    #[test]
+    fn mapper_agrees_with_the_reference_on_100k_genomes() {
+        let g = Grammar::cedrata().unwrap();
+        let mut s = Scratch::default();
+        let mut kinds = [0usize; 4];
+        for (i, (genome, limits)) in cases(100_000).enumerate() {
+            let want = reference_map(&g, &genome, limits);
+            kinds[match &want {
+                Ok(_) => 0,
+                Err(Invalid::CodonsExhausted { .. }) => 1,
+                Err(Invalid::TooMany { .. }) => 2,
+                Err(_) => 3,
+            }] += 1;
+            assert_eq!(outcome(&g, &genome, limits, &mut s), want, "genome {i}");
+        }
+        // Every outcome is exercised.
+        assert!(kinds.iter().all(|&k| k > 500), "{kinds:?}");
+    }
+
+    /// FNV-1a, 64 bits: a hash that no Rust release can change.
+    fn fnv(h: &mut u64, bytes: &[u8]) {
+        for &b in bytes {
+            *h ^= b as u64;
+            *h = h.wrapping_mul(0x100_0000_01b3);
+        }
+    }
+
+    /// The outputs of the mapper as it was before the branch-free loop (commit 82b5896),
+    /// recorded over the same 100 000 cases: lines `ok USED TEXT` / `invalid REASON`.
+    /// They depend on bt.pest too, so they are only compared while bt.pest is the one
+    /// they were recorded with (its hash below); the reference test above always runs.
+    const RECORDED_GRAMMAR: u64 = 0xcf7e_a682_9a3d_c17b;
+    const RECORDED_OUTPUTS: u64 = 0x53ef_28f8_1939_51d9;
+
+    #[test]
+    fn mapper_reproduces_the_recorded_outputs() {
+        let g = Grammar::cedrata().unwrap();
+        let mut s = Scratch::default();
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        for (genome, limits) in cases(100_000) {
+            let line = match outcome(&g, &genome, limits, &mut s) {
+                Ok((text, used)) => format!("ok {used} {text}\n"),
+                Err(e) => format!("invalid {e}\n"),
+            };
+            fnv(&mut h, line.as_bytes());
+        }
+        let mut gh = 0xcbf2_9ce4_8422_2325u64;
+        fnv(&mut gh, bt_grammar::GRAMMAR.as_bytes());
+        println!("grammar {gh:#018x} outputs {h:#018x}");
+        if gh == RECORDED_GRAMMAR {
+            assert_eq!(h, RECORDED_OUTPUTS, "the mapping changed");
+        } else {
+            eprintln!("bt.pest is not the recorded one: only the reference test applies");
+        }
+    }
+}
