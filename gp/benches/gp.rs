@@ -12,7 +12,7 @@
 use bt_eval::FnEvaluator;
 use bt_gp::gen::half_and_half;
 use bt_gp::ops;
-use bt_gp::{run, validate, Control, GpConfig, TreeShape};
+use bt_gp::{run, Control, Genome, GpConfig, TreeShape};
 use bt_grammar::Tree;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -49,7 +49,7 @@ fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: f64) {
     );
 }
 
-type Op = fn(&mut ChaCha8Rng, &mut Tree, &mut Tree) -> bool;
+type Op = fn(&mut ChaCha8Rng, &mut Genome, &mut Genome) -> bool;
 
 fn main() {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
@@ -81,18 +81,20 @@ fn main() {
     // Acceptance: 100 000 applications of each operator leave every tree valid.
     for (name, op, _) in ops.iter().filter(|_| !gen_only) {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let mut pop: Vec<Tree> = (0..50).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+        let mut pop: Vec<Genome> = (0..50).map(|_| half_and_half(&mut rng, SHAPE)).collect();
         let mut changed = 0;
         for i in 0..100_000 {
             let x = rng.random_range(0..50);
             let y = (x + 1 + rng.random_range(0..49)) % 50;
-            let (mut a, mut b) = (pop[x].clone(), pop[y].clone());
+            let (mut a, mut b) = (pop[x], pop[y]);
             changed += op(&mut rng, &mut a, &mut b) as usize;
-            for t in [&a, &b] {
-                validate(t).expect("operator keeps the tree valid");
-                let back = bt_grammar::parse_and_check(&bt_grammar::print(t))
+            for g in [&a, &b] {
+                g.validate().expect("operator keeps the tree valid");
+                let t = g.to_tree();
+                let back = bt_grammar::parse_and_check(&bt_grammar::print(&t))
                     .expect("checker accepts the printed tree");
-                assert!(back.same(t));
+                assert!(back.same(&t));
+                assert_eq!(g.one_line(), bt_grammar::print_one_line(&back));
             }
             pop[x] = a;
             pop[y] = b;
@@ -100,19 +102,19 @@ fn main() {
                 pop[rng.random_range(0..50)] = half_and_half(&mut rng, SHAPE);
             }
         }
-        println!("{name:<30} 100000 applications: all valid (shape + parse + check), {changed} changed a tree");
+        println!("{name:<30} 100000 applications: all valid (genome + shape + parse + check), {changed} changed a tree");
     }
 
     // Operator rates on initial trees, as DEAP's figures.
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let init: Vec<Tree> = (0..1000).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+    let init: Vec<Genome> = (0..1000).map(|_| half_and_half(&mut rng, SHAPE)).collect();
     let mut rates = Vec::new();
     for _ in 0..(if gen_only { 0 } else { 3 }) {
         let c0 = cpu_ns();
         let t = Instant::now();
         let mut n = 0;
         for _ in 0..200_000 {
-            n += half_and_half(&mut rng, SHAPE).root.size();
+            n += half_and_half(&mut rng, SHAPE).len();
         }
         black_box(n);
         rates.push(200_000.0 / cpu_secs(c0, &t));
@@ -126,8 +128,8 @@ fn main() {
             let c0 = cpu_ns();
             let t = Instant::now();
             for i in 0..200_000 {
-                let mut a = init[i % 1000].clone();
-                let mut b = init[(i * 7 + 3) % 1000].clone();
+                let mut a = init[i % 1000];
+                let mut b = init[(i * 7 + 3) % 1000];
                 black_box(op(&mut rng, &mut a, &mut b));
                 black_box((&a, &b));
             }
@@ -137,10 +139,24 @@ fn main() {
     }
 
     // Whole generations with a trivial fitness: the printed length, as DEAP's baseline
-    // (`len(str(tree))`, 52 % of DEAP's time), and the node count (cheapest).
+    // (`len(str(tree))`, 52 % of DEAP's time), printed by the genome's printer into a
+    // reused String (the same text, tested) or by the grammar's; and the node count. The
+    // evaluator receives `Tree`s (bt-eval's contract), so the run builds one per distinct
+    // changed offspring either way.
     type Fit = fn(&Tree, u64) -> f64;
-    let fits: [(&str, Fit); 2] = [
+    let fits: [(&str, Fit); 3] = [
         ("fitness = text length", |t, _| {
+            thread_local! {
+                static TEXT: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+            }
+            let g = Genome::from_tree(t).expect("GP trees fit a genome");
+            TEXT.with_borrow_mut(|s| {
+                s.clear();
+                g.write_one_line(s);
+                s.len() as f64
+            })
+        }),
+        ("fitness = text length, grammar printer", |t, _| {
             bt_grammar::print_one_line(t).len() as f64
         }),
         ("fitness = node count", |t, _| t.root.size() as f64),

@@ -14,8 +14,9 @@
 //! node is one of the four kinds uniformly, with 1–3 children uniformly among the arities
 //! that fit.
 
+use crate::genome::{Gene, Genome, MAX_PARAMS, PAD};
 use crate::shape::Room;
-use bt_grammar::{ControlKind, Leaf, LeafKind, ModuleId, Node, ParamType, Signal, Tree, Value};
+use bt_grammar::{ControlKind, LeafKind, ModuleId, ParamType, Signal, Value};
 use rand::Rng;
 
 /// A value uniform over a parameter's domain.
@@ -49,14 +50,14 @@ pub fn nmin_nmax(m: ModuleId) -> Option<(usize, usize)> {
     Some((s.param_index("nmin")?, s.param_index("nmax")?))
 }
 
-/// Fresh parameters for `module`, all in domain, `nmin <= nmax`.
-pub fn random_args<R: Rng>(rng: &mut R, module: ModuleId) -> Vec<Value> {
+/// Fresh parameters for `module` in `[..its parameter count]` (the rest [`PAD`]), all in
+/// domain, `nmin <= nmax`.
+pub fn random_args<R: Rng>(rng: &mut R, module: ModuleId) -> [Value; MAX_PARAMS] {
     let spec = module.spec();
-    let mut args: Vec<Value> = spec
-        .params
-        .iter()
-        .map(|p| random_value(rng, p.ty))
-        .collect();
+    let mut args = [PAD; MAX_PARAMS];
+    for (a, p) in args.iter_mut().zip(spec.params) {
+        *a = random_value(rng, p.ty);
+    }
     if let Some((a, b)) = nmin_nmax(module) {
         // Rejection gives a pair uniform over the valid ones; at most a few draws.
         while matches!((args[a], args[b]), (Value::Int(x), Value::Int(y)) if x > y) {
@@ -76,7 +77,7 @@ pub fn random_module<R: Rng>(rng: &mut R, kind: LeafKind) -> ModuleId {
 }
 
 /// A leaf that fits `room` (which must have room for one leaf), and `room` updated.
-pub fn random_leaf<R: Rng>(rng: &mut R, room: &mut Room) -> Leaf {
+pub fn random_leaf<R: Rng>(rng: &mut R, room: &mut Room) -> Gene {
     let kind = match (room.actions > 0, room.conditions > 0) {
         (true, true) => {
             if rng.random_bool(0.5) {
@@ -93,7 +94,7 @@ pub fn random_leaf<R: Rng>(rng: &mut R, room: &mut Room) -> Leaf {
         LeafKind::Condition => room.conditions = room.conditions.saturating_sub(1),
     }
     let module = random_module(rng, kind);
-    Leaf::new(module, random_args(rng, module))
+    Gene::leaf(module, random_args(rng, module))
 }
 
 pub fn random_control<R: Rng>(rng: &mut R) -> ControlKind {
@@ -106,19 +107,30 @@ fn arity<R: Rng>(rng: &mut R, cap: usize) -> usize {
 }
 
 /// A level-2 control node with 1–3 leaves, taking at most `cap` leaves from `room`.
-pub fn random_subtree<R: Rng>(rng: &mut R, room: &mut Room, cap: usize) -> Node {
+/// The kind is drawn after the leaves (the order of the draws is part of a run's result).
+pub fn random_subtree<R: Rng>(rng: &mut R, room: &mut Room, cap: usize) -> Genome {
     let k = arity(rng, cap.min(room.total()));
-    let leaves = (0..k).map(|_| Node::leaf(random_leaf(rng, room))).collect();
-    Node::control(random_control(rng), leaves)
+    let mut out = Genome::of(Gene::control(ControlKind::Sequence, k));
+    for _ in 0..k {
+        out.push(random_leaf(rng, room));
+    }
+    set_control(&mut out, random_control(rng));
+    out
+}
+
+fn set_control(g: &mut Genome, kind: ControlKind) {
+    if let Some(root) = g.gene_mut(0) {
+        root.op = crate::genome::Op::Control(kind);
+    }
 }
 
 /// What fills a level-2 slot: a subtree with probability `p_subtree` (when there is room
 /// for one leaf, a subtree always fits), otherwise a leaf.
-pub fn random_level2<R: Rng>(rng: &mut R, room: &mut Room, cap: usize, p_subtree: f64) -> Node {
+pub fn random_level2<R: Rng>(rng: &mut R, room: &mut Room, cap: usize, p_subtree: f64) -> Genome {
     if rng.random_bool(p_subtree.clamp(0.0, 1.0)) {
         random_subtree(rng, room, cap)
     } else {
-        Node::leaf(random_leaf(rng, room))
+        Genome::of(random_leaf(rng, room))
     }
 }
 
@@ -133,7 +145,7 @@ pub struct TreeShape {
 /// probability ½, and a height uniform in {1, 2} (root depth 0, DEAP's convention). A
 /// height-1 tree is a root over leaves; a *full* height-2 tree has a control node in every
 /// level-2 place; a *grow* height-2 tree has one there with probability `p_subtree`.
-pub fn half_and_half<R: Rng>(rng: &mut R, shape: TreeShape) -> Tree {
+pub fn half_and_half<R: Rng>(rng: &mut R, shape: TreeShape) -> Genome {
     let full = rng.random_bool(0.5);
     let height = rng.random_range(1..=2);
     let p = match (height, full) {
@@ -145,22 +157,24 @@ pub fn half_and_half<R: Rng>(rng: &mut R, shape: TreeShape) -> Tree {
 }
 
 /// A root with 1–3 level-2 nodes, each a subtree with probability `p_subtree`, within
-/// `room`. Arities are drawn so that every later place still gets at least one leaf.
-pub fn random_tree<R: Rng>(rng: &mut R, mut room: Room, p_subtree: f64) -> Tree {
+/// `room`. Arities are drawn so that every later place still gets at least one leaf; the
+/// root's kind is drawn last.
+pub fn random_tree<R: Rng>(rng: &mut R, mut room: Room, p_subtree: f64) -> Genome {
     let r = arity(rng, room.total());
-    let mut children = Vec::with_capacity(r);
+    let mut out = Genome::of(Gene::control(ControlKind::Sequence, r));
     for i in 0..r {
         let reserve = r - i - 1;
         let cap = room.total().saturating_sub(reserve);
-        children.push(random_level2(rng, &mut room, cap, p_subtree));
+        // 1 + 3 × (1 + 3) nodes at most: always fits.
+        out.append(&random_level2(rng, &mut room, cap, p_subtree));
     }
-    Tree::new(Node::control(random_control(rng), children))
+    set_control(&mut out, random_control(rng));
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shape::validate;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -171,8 +185,9 @@ mod tests {
         let mut depths = [0usize; 4];
         let mut full_nine = 0;
         for _ in 0..20_000 {
-            let t = half_and_half(&mut rng, shape);
-            validate(&t).unwrap();
+            let g = half_and_half(&mut rng, shape);
+            g.validate().unwrap();
+            let t = g.to_tree();
             depths[t.root.depth()] += 1;
             if t.leaves().len() == 8 {
                 full_nine += 1;
@@ -190,8 +205,7 @@ mod tests {
         let mut seen_pairs = std::collections::HashSet::new();
         for _ in 0..20_000 {
             let args = random_args(&mut rng, ModuleId::Grouping);
-            let (Value::Int(a), Value::Int(b), Value::Real(alpha)) = (args[0], args[1], args[2])
-            else {
+            let [Value::Int(a), Value::Int(b), Value::Real(alpha)] = args else {
                 panic!("{args:?}")
             };
             assert!(a <= b);
@@ -209,7 +223,8 @@ mod tests {
         let mut per = [0usize; 14];
         for _ in 0..28_000 {
             let mut room = Room::FULL;
-            per[random_leaf(&mut rng, &mut room).module as usize] += 1;
+            let leaf = random_leaf(&mut rng, &mut room);
+            per[leaf.module().unwrap() as usize] += 1;
         }
         for (m, &n) in per.iter().enumerate() {
             assert!((1700..2300).contains(&n), "module {m}: {n}");

@@ -32,11 +32,13 @@
 
 use bt_eval::budget;
 pub mod gen;
+pub mod genome;
 pub mod ops;
 pub mod run;
 pub mod shape;
 
 pub use gen::TreeShape;
+pub use genome::Genome;
 pub use ops::MutationRates;
 pub use run::{
     run, Control, GenerationReport, GpCheckpoint, GpConfig, GpError, GpResult, GpRun, SeedSchedule,

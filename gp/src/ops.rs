@@ -10,8 +10,9 @@
 //! Every operator returns whether it changed the tree.
 
 use crate::gen::{self, nmin_nmax, random_value, TreeShape};
-use crate::shape::{get, get_mut, positions, Counts, Pos, MAX_NODES};
-use bt_grammar::{ControlKind, Leaf, LeafKind, ModuleId, Node, NodeKind, Tree, Value};
+use crate::genome::{Gene, Genome, Op};
+use crate::shape::{Counts, MAX_NODES};
+use bt_grammar::{ControlKind, LeafKind, ModuleId, Value};
 use rand::Rng;
 
 /// One-point (subtree) crossover: swaps a non-root subtree of `a` with one of `b`, drawn
@@ -19,32 +20,40 @@ use rand::Rng;
 /// level-2 place, a leaf anywhere, and both trees keep at most 4 actions and 4 conditions.
 /// Pairs of identical subtrees are skipped, since swapping them changes nothing. The root
 /// is not a crossover point: swapping roots swaps whole trees.
-pub fn crossover<R: Rng>(rng: &mut R, a: &mut Tree, b: &mut Tree) -> bool {
-    let ca = Counts::of(&a.root);
-    let cb = Counts::of(&b.root);
-    let describe = |t: &Tree| {
-        let mut out = [(Pos::Root, Counts::default(), false); MAX_NODES];
-        let mut n = 0;
-        for &p in positions(t).as_slice().iter().skip(1) {
-            let node = get(t, p);
-            out[n] = (p, Counts::of(node), node.as_leaf().is_none());
-            n += 1;
+pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
+    let ca = Genome::counts(a.genes());
+    let cb = Genome::counts(b.genes());
+    // Per non-root node: index, subtree length, leaf counts, whether it is a control node
+    // and whether its place takes one (level 2).
+    let describe = |t: &Genome| {
+        let levels = t.levels();
+        let mut out = [(0u8, 0u8, Counts::default(), false, false); MAX_NODES];
+        for (i, o) in out.iter_mut().enumerate().take(t.len()).skip(1) {
+            let n = t.subtree_len(i);
+            let ctl = t.genes()[i].is_control();
+            *o = (
+                i as u8,
+                n as u8,
+                Genome::counts(&t.genes()[i..i + n]),
+                ctl,
+                levels[i] <= 2,
+            );
         }
-        (out, n)
+        out
     };
-    let (pa, na) = describe(a);
-    let (pb, nb) = describe(b);
+    let (pa, pb) = (describe(a), describe(b));
     let mut pairs = [(0u8, 0u8); MAX_NODES * MAX_NODES];
     let mut n = 0;
-    for (i, &(p, cp, ctl_p)) in pa[..na].iter().enumerate() {
-        for (j, &(q, cq, ctl_q)) in pb[..nb].iter().enumerate() {
-            let placeable = (!ctl_p || q.takes_control()) && (!ctl_q || p.takes_control());
+    for &(i, li, cp, ctl_p, level2_p) in &pa[1..a.len().max(1)] {
+        for &(j, lj, cq, ctl_q, level2_q) in &pb[1..b.len().max(1)] {
+            let placeable = (!ctl_p || level2_q) && (!ctl_q || level2_p);
             if placeable
                 && ca.swap(cp, cq).fits()
                 && cb.swap(cq, cp).fits()
-                && !get(a, p).same(get(b, q))
+                && a.genes()[i as usize..(i + li) as usize]
+                    != b.genes()[j as usize..(j + lj) as usize]
             {
-                pairs[n] = (i as u8, j as u8);
+                pairs[n] = (i, j);
                 n += 1;
             }
         }
@@ -53,46 +62,35 @@ pub fn crossover<R: Rng>(rng: &mut R, a: &mut Tree, b: &mut Tree) -> bool {
         return false;
     }
     let (i, j) = pairs[rng.random_range(0..n)];
-    let (p, q) = (pa[i as usize].0, pb[j as usize].0);
-    match (get_mut(a, p), get_mut(b, q)) {
-        (Some(x), Some(y)) => {
-            std::mem::swap(x, y);
-            true
-        }
-        _ => false,
-    }
+    let (x, y) = (*a, *b);
+    let (i, j) = (i as usize, j as usize);
+    // Both results have at most 4 + 4 leaves under a valid layout: they fit.
+    a.replace_subtree(i, y.subtree(j)) && b.replace_subtree(j, x.subtree(i))
 }
 
 /// Uniform mutation: a node drawn uniformly (the root included) is replaced by a fresh
 /// random subtree for its place: a whole half-and-half tree at the root, a leaf or a
 /// subtree (probability `shape.p_subtree`) at level 2, a leaf at level 3, always within the
 /// leaf limits left by the rest of the tree.
-pub fn uniform<R: Rng>(rng: &mut R, t: &mut Tree, shape: TreeShape) -> bool {
-    let all = positions(t);
-    let ps = all.as_slice();
-    let p = ps[rng.random_range(0..ps.len())];
-    let rest = Counts::of(&t.root).swap(Counts::of(get(t, p)), Counts::default());
+pub fn uniform<R: Rng>(rng: &mut R, t: &mut Genome, shape: TreeShape) -> bool {
+    let p = rng.random_range(0..t.len());
+    let rest = Genome::counts(t.genes()).swap(Genome::counts(t.subtree(p)), Counts::default());
     let mut room = rest.room();
-    let fresh = match p {
-        Pos::Root => gen::half_and_half(rng, shape).root,
-        Pos::L2(_) => {
+    let fresh = match t.levels()[p] {
+        1 => gen::half_and_half(rng, shape),
+        2 => {
             let cap = room.total();
             gen::random_level2(rng, &mut room, cap, shape.p_subtree)
         }
-        Pos::L3(..) => Node::leaf(gen::random_leaf(rng, &mut room)),
+        _ => Genome::of(gen::random_leaf(rng, &mut room)),
     };
-    replace(t, p, fresh)
+    replace(t, p, &fresh)
 }
 
-fn replace(t: &mut Tree, p: Pos, fresh: Node) -> bool {
-    match get_mut(t, p) {
-        Some(slot) => {
-            let changed = !slot.same(&fresh);
-            *slot = fresh;
-            changed
-        }
-        None => false,
-    }
+/// Replaces the subtree at `p` by `fresh`; whether that changed the tree.
+fn replace(t: &mut Genome, p: usize, fresh: &Genome) -> bool {
+    let changed = t.subtree(p) != fresh.genes();
+    t.replace_subtree(p, fresh.genes()) && changed
 }
 
 /// Shrink mutation: replaces a control node by one of its children, drawn uniformly among
@@ -101,29 +99,42 @@ fn replace(t: &mut Tree, p: Pos, fresh: Node) -> bool {
 /// control node below the root (height 1) instead loses one of the root's children, if
 /// it has more than one. So shrink always makes the tree smaller unless it is a root over
 /// a single leaf.
-pub fn shrink<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
-    let mut cands: Vec<(Pos, usize)> = Vec::new();
-    for (i, c) in t.root.children().iter().enumerate() {
-        if c.as_leaf().is_none() {
-            cands.push((Pos::Root, i));
-            for j in 0..c.children().len() {
-                cands.push((Pos::L2(i), j));
+pub fn shrink<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
+    // (node to replace, its child that replaces it), in the order of the Tree version.
+    let mut cands = [(0u8, 0u8); MAX_NODES];
+    let mut n = 0;
+    for c in t.children(0) {
+        if t.genes()[c].is_control() {
+            cands[n] = (0, c as u8);
+            n += 1;
+            for g in t.children(c) {
+                cands[n] = (c as u8, g as u8);
+                n += 1;
             }
         }
     }
-    if let Some(&(p, k)) = cands.get(rng.random_range(0..cands.len().max(1))) {
-        let child = get(t, p).children()[k].clone();
-        return replace(t, p, child);
+    // Drawn even when there is no candidate, as the Tree version did.
+    let k = rng.random_range(0..n.max(1));
+    if k < n {
+        let (p, c) = cands[k];
+        let child = *t;
+        return replace(t, p as usize, &sub(&child, c as usize));
     }
-    let n = t.root.children().len();
+    let n = t.genes().first().map_or(0, |g| g.arity as usize);
     if n < 2 {
         return false;
     }
     let drop = rng.random_range(0..n);
-    if let NodeKind::Control { children, .. } = &mut t.root.kind {
-        children.remove(drop);
+    t.remove_root_child(drop)
+}
+
+/// The subtree at `i` as a genome of its own.
+fn sub(t: &Genome, i: usize) -> Genome {
+    let mut out = Genome::EMPTY;
+    for g in t.subtree(i) {
+        out.push(*g);
     }
-    true
+    out
 }
 
 /// Node-replacement mutation: a node drawn uniformly, the root included, becomes another
@@ -131,26 +142,22 @@ pub fn shrink<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
 /// kinds, a leaf another module (uniform among the 13 others that fit the leaf limits).
 /// Parameters the new module shares with the old one (same name and type, e.g. `beta`
 /// from `black_floor` to `grey_floor`) are kept, the others drawn fresh.
-pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
-    let all = positions(t);
-    let ps = all.as_slice();
-    let p = ps[rng.random_range(0..ps.len())];
-    let rest = Counts::of(&t.root).swap(Counts::of(get(t, p)), Counts::default());
+pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
+    let p = rng.random_range(0..t.len());
+    let rest = Genome::counts(t.genes()).swap(Genome::counts(t.subtree(p)), Counts::default());
     let room = rest.room();
-    let Some(node) = get_mut(t, p) else {
+    let Some(node) = t.gene_mut(p) else {
         return false;
     };
-    match &mut node.kind {
-        NodeKind::Control { kind, .. } => {
+    match node.op {
+        Op::Control(old) => {
             let k = rng.random_range(0..ControlKind::ALL.len() - 1);
-            let old = *kind;
             if let Some(other) = ControlKind::ALL.into_iter().filter(|&c| c != old).nth(k) {
-                *kind = other;
+                node.op = Op::Control(other);
             }
             true
         }
-        NodeKind::Leaf(leaf) => {
-            let current = leaf.module;
+        Op::Leaf(current) => {
             let eligible = move || {
                 ModuleId::ALL
                     .into_iter()
@@ -167,12 +174,15 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
             let Some(m) = eligible().nth(rng.random_range(0..n)) else {
                 return false;
             };
-            let old = leaf.clone();
+            let old = *node;
             let mut args = gen::random_args(rng, m);
+            let old_spec = current.spec();
             for (i, p) in m.spec().params.iter().enumerate() {
-                if let Some(j) = old.module.spec().param_index(p.name) {
-                    if old.module.spec().params[j].ty == p.ty {
-                        args[i] = old.args[j];
+                if let Some(j) = old_spec.param_index(p.name) {
+                    if old_spec.params[j].ty == p.ty {
+                        if let Some(&v) = old.params().get(j) {
+                            args[i] = v;
+                        }
                     }
                 }
             }
@@ -181,7 +191,7 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
                     args.swap(a, b);
                 }
             }
-            *leaf = Leaf::new(m, args);
+            *node = Gene::leaf(m, args);
             true
         }
     }
@@ -190,20 +200,18 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
 /// Ephemeral mutation (DEAP's `mutEphemeral`, mode "one"): one parameter of one leaf,
 /// drawn uniformly among all the tree's parameters, gets a new value from its domain,
 /// different from the old one when the domain allows it; `nmin` stays at most `nmax`.
-pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
-    let all = positions(t);
-    let arity = |p: &Pos| get(t, *p).as_leaf().map_or(0, |l| l.args.len());
-    let total: usize = all.as_slice().iter().map(arity).sum();
+pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
+    let total: usize = t.genes().iter().map(|g| g.params().len()).sum();
     if total == 0 {
         return false;
     }
     // The r-th parameter of the tree, counting leaves in pre-order.
     let mut r = rng.random_range(0..total);
     let mut chosen = None;
-    for p in all.as_slice() {
-        let a = arity(p);
+    for (i, g) in t.genes().iter().enumerate() {
+        let a = g.params().len();
         if r < a {
-            chosen = Some((*p, r));
+            chosen = Some((i, r));
             break;
         }
         r -= a;
@@ -211,17 +219,19 @@ pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Tree) -> bool {
     let Some((p, k)) = chosen else {
         return false;
     };
-    let Some(Node {
-        kind: NodeKind::Leaf(leaf),
-        ..
-    }) = get_mut(t, p)
-    else {
+    let Some(leaf) = t.gene_mut(p) else {
         return false;
     };
-    let spec = leaf.module.spec();
-    let mut ty = spec.params[k].ty;
+    let Some(module) = leaf.module() else {
+        return false;
+    };
+    let spec = module.spec();
+    let Some(param) = spec.params.get(k) else {
+        return false;
+    };
+    let mut ty = param.ty;
     // Narrow nmin's domain to ..=nmax and nmax's to nmin..=, so the pair stays ordered.
-    if let Some((a, b)) = nmin_nmax(leaf.module) {
+    if let Some((a, b)) = nmin_nmax(module) {
         if let (Value::Int(lo), Value::Int(hi), bt_grammar::ParamType::Int { min, max }) =
             (leaf.args[a], leaf.args[b], ty)
         {
@@ -255,7 +265,7 @@ pub struct MutationRates {
 }
 
 /// Applies the mutation chain; returns whether the tree changed.
-pub fn mutate<R: Rng>(rng: &mut R, t: &mut Tree, rates: MutationRates, shape: TreeShape) -> bool {
+pub fn mutate<R: Rng>(rng: &mut R, t: &mut Genome, rates: MutationRates, shape: TreeShape) -> bool {
     let mut changed = false;
     if rng.random_bool(rates.uniform.clamp(0.0, 1.0)) {
         changed |= uniform(rng, t, shape);
@@ -276,20 +286,26 @@ pub fn mutate<R: Rng>(rng: &mut R, t: &mut Tree, rates: MutationRates, shape: Tr
 mod tests {
     use super::*;
     use crate::gen::half_and_half;
-    use crate::shape::validate;
+    use bt_grammar::{NodeKind, Tree};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     const SHAPE: TreeShape = TreeShape { p_subtree: 0.5 };
 
-    /// Applies `op` `n` times to a drifting population and checks every result, with the
-    /// shape validator always and with the real parser + checker on a sample.
+    fn genome(src: &str) -> Genome {
+        Genome::from_tree(&bt_grammar::parse_and_check(src).unwrap()).unwrap()
+    }
+
+    /// Applies `op` `n` times to a drifting population and checks every result: its
+    /// layout and every Cedrata constraint always, and on a sample that the real parser +
+    /// checker accept its printed text and give back the same tree, whose one-line text is
+    /// the genome's.
     fn stays_valid(
         n: usize,
-        mut op: impl FnMut(&mut ChaCha8Rng, &mut Tree, &mut Tree) -> bool,
+        mut op: impl FnMut(&mut ChaCha8Rng, &mut Genome, &mut Genome) -> bool,
     ) -> usize {
         let mut rng = ChaCha8Rng::seed_from_u64(99);
-        let mut pop: Vec<Tree> = (0..50).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+        let mut pop: Vec<Genome> = (0..50).map(|_| half_and_half(&mut rng, SHAPE)).collect();
         let mut changed = 0;
         for i in 0..n {
             let x = rng.random_range(0..pop.len());
@@ -297,19 +313,22 @@ mod tests {
             if y == x {
                 y = (y + 1) % pop.len();
             }
-            let (mut a, mut b) = (pop[x].clone(), pop[y].clone());
+            let (mut a, mut b) = (pop[x], pop[y]);
             if op(&mut rng, &mut a, &mut b) {
                 changed += 1;
             }
-            for t in [&a, &b] {
-                if let Err(e) = validate(t) {
-                    panic!("{e}: {}", bt_grammar::print_one_line(t));
+            for g in [&a, &b] {
+                if let Err(e) = g.validate() {
+                    panic!("{e}: {}", g.one_line());
                 }
                 if i % 16 == 0 {
-                    let text = bt_grammar::print(t);
+                    let t = g.to_tree();
+                    let text = bt_grammar::print(&t);
                     let back = bt_grammar::parse_and_check(&text)
                         .unwrap_or_else(|p| panic!("{}: {text}", p[0].message));
-                    assert!(back.same(t));
+                    assert!(back.same(&t));
+                    assert_eq!(g.one_line(), bt_grammar::print_one_line(&back));
+                    assert_eq!(Genome::from_tree(&back).unwrap(), *g);
                 }
             }
             pop[x] = a;
@@ -341,36 +360,31 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for _ in 0..20_000 {
             let mut t = half_and_half(&mut rng, SHAPE);
-            let before = t.root.size();
+            let before = t.len();
             let changed = shrink(&mut rng, &mut t);
             if before > 2 {
-                assert!(changed && t.root.size() < before);
+                assert!(changed && t.len() < before);
             } else {
-                assert!(!changed && t.root.size() == before);
+                assert!(!changed && t.len() == before);
             }
         }
     }
 
     #[test]
     fn crossover_swaps_subtrees_of_compatible_levels() {
-        let a0 = bt_grammar::parse_and_check(
-            "sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }",
-        )
-        .unwrap();
-        let b0 = bt_grammar::parse_and_check("selector* { stop }").unwrap();
+        let a0 =
+            genome("sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }");
+        let b0 = genome("selector* { stop }");
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let mut outcomes = std::collections::HashSet::new();
         for _ in 0..500 {
-            let (mut a, mut b) = (a0.clone(), b0.clone());
+            let (mut a, mut b) = (a0, b0);
             assert!(crossover(&mut rng, &mut a, &mut b));
             // sizes are conserved and the subtree that moved sits at a legal level
-            assert_eq!(
-                a.root.size() + b.root.size(),
-                a0.root.size() + b0.root.size()
-            );
-            validate(&a).unwrap();
-            validate(&b).unwrap();
-            outcomes.insert(bt_grammar::print_one_line(&b));
+            assert_eq!(a.len() + b.len(), a0.len() + b0.len());
+            a.validate().unwrap();
+            b.validate().unwrap();
+            outcomes.insert(b.one_line());
         }
         // b's `stop` can trade with: the selector (level 2 into level 2), black_floor,
         // exploration; the `stop` under the selector is identical and skipped.
@@ -379,19 +393,21 @@ mod tests {
 
     #[test]
     fn node_replacement_reaches_the_root_and_keeps_shared_parameters() {
-        let t0 = bt_grammar::parse_and_check("sequence { black_floor(beta = 0.25) }").unwrap();
+        let t0 = genome("sequence { black_floor(beta = 0.25) }");
+        let leaf0 = t0.genes()[1];
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let mut root_changed = 0;
         for _ in 0..2_000 {
-            let mut t = t0.clone();
+            let mut t = t0;
             assert!(node_replacement(&mut rng, &mut t));
-            match &t.root.kind {
-                NodeKind::Control { kind, children } if *kind != ControlKind::Sequence => {
+            let tree: Tree = t.to_tree();
+            match &tree.root.kind {
+                NodeKind::Control { kind, .. } if *kind != ControlKind::Sequence => {
                     root_changed += 1;
-                    assert!(children[0].same(&t0.root.children()[0]));
+                    assert_eq!(t.genes()[1], leaf0);
                 }
                 _ => {
-                    let l = t.root.children()[0].as_leaf().unwrap();
+                    let l = tree.root.children()[0].as_leaf().unwrap();
                     assert_ne!(l.module, ModuleId::BlackFloor);
                     if matches!(l.module, ModuleId::GreyFloor | ModuleId::WhiteFloor) {
                         assert_eq!(l.arg("beta"), Some(Value::Real(0.25)));
@@ -414,21 +430,20 @@ mod tests {
             node_replacement: 0.0,
             ephemeral: 0.5,
         };
-        let t0 = bt_grammar::parse_and_check(
-            "sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }",
-        )
-        .unwrap();
+        let t0 =
+            genome("sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }");
         let (mut shrunk, mut param) = (0, 0);
         let n = 20_000;
+        let vals = |t: &Genome| -> Vec<Value> {
+            t.genes().iter().flat_map(|g| g.params().to_vec()).collect()
+        };
         for _ in 0..n {
-            let mut t = t0.clone();
+            let mut t = t0;
             mutate(&mut rng, &mut t, rates, SHAPE);
-            if t.root.size() < t0.root.size() {
+            if t.len() < t0.len() {
                 shrunk += 1;
             }
-            let vals: Vec<_> = t.leaves().iter().flat_map(|l| l.args.clone()).collect();
-            let vals0: Vec<_> = t0.leaves().iter().flat_map(|l| l.args.clone()).collect();
-            if t.root.size() == t0.root.size() && vals != vals0 {
+            if t.len() == t0.len() && vals(&t) != vals(&t0) {
                 param += 1;
             }
         }

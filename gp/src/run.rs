@@ -21,6 +21,7 @@
 
 use crate::budget;
 use crate::gen::{self, TreeShape};
+use crate::genome::Genome;
 use crate::ops::{self, MutationRates};
 use bt_eval::Evaluator;
 use bt_grammar::Tree;
@@ -207,58 +208,29 @@ impl GpConfig {
     }
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 struct Individual {
-    tree: Tree,
-    /// Structural hash, so that identical trees are found without printing them (the
-    /// canonical text is made only for the best tree, the memo and checkpoints).
+    genome: Genome,
+    /// Structural hash, so that identical trees are found without comparing them gene by
+    /// gene (the canonical text is made only for the best tree, the memo and checkpoints).
     hash: u64,
     fitness: f64,
 }
 
 impl Individual {
-    fn new(tree: Tree) -> Individual {
-        let hash = tree_hash(&tree.root, 0xcbf2_9ce4_8422_2325);
+    fn new(genome: Genome) -> Individual {
         Individual {
-            tree,
-            hash,
+            hash: genome.hash64(),
+            genome,
             fitness: f64::NAN,
         }
     }
     fn text(&self) -> String {
-        bt_grammar::print_one_line(&self.tree)
+        self.genome.one_line()
     }
     fn same(&self, other: &Individual) -> bool {
-        self.hash == other.hash && self.tree.same(&other.tree)
+        self.hash == other.hash && self.genome == other.genome
     }
-}
-
-/// FNV-1a over 64-bit words of the tree's structure and values (spans ignored, as in
-/// [`Tree::same`]); equal trees hash equal, and `same` settles collisions.
-fn tree_hash(n: &bt_grammar::Node, mut h: u64) -> u64 {
-    use bt_grammar::{NodeKind, Signal, Value};
-    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
-    match &n.kind {
-        NodeKind::Control { kind, children } => {
-            mix(0x100 + *kind as u64);
-            mix(children.len() as u64);
-            for c in children {
-                h = tree_hash(c, h);
-            }
-        }
-        NodeKind::Leaf(l) => {
-            mix(0x200 + l.module as u64);
-            for v in &l.args {
-                mix(match *v {
-                    Value::Int(i) => i as u64,
-                    Value::Real(r) => r.to_bits(),
-                    Value::Signal(Signal::Any) => 0x300,
-                    Value::Signal(Signal::One(k)) => 0x300 + k as u64,
-                });
-            }
-        }
-    }
-    h
 }
 
 /// A resumable snapshot of a run between generations.
@@ -308,6 +280,8 @@ pub struct GpRun {
     fixed_seeds: Vec<u64>,
     memo: HashMap<String, f64>,
     log: Vec<GenerationReport>,
+    /// Trees handed to the evaluator, overwritten each generation (not part of the state).
+    trees: Vec<Tree>,
 }
 
 impl GpRun {
@@ -336,6 +310,7 @@ impl GpRun {
             fixed_seeds: Vec::new(),
             memo: HashMap::new(),
             log: Vec::new(),
+            trees: Vec::new(),
         })
     }
 
@@ -385,7 +360,7 @@ impl GpRun {
     pub fn result(&self) -> Result<GpResult, GpError> {
         let best = self.best.as_ref().ok_or(GpError::NothingEvaluated)?;
         Ok(GpResult {
-            best: best.tree.clone(),
+            best: best.genome.to_tree(),
             best_text: self.best_text.clone(),
             best_fitness: best.fitness,
             generations: self.generation,
@@ -422,12 +397,12 @@ impl GpRun {
                 break;
             }
             if !out.iter().any(|o| o.same(ind)) {
-                out.push(ind.clone());
+                out.push(*ind);
             }
         }
         let mut k = 0;
         while out.len() < e && k < self.population.len() {
-            out.push(self.population[k].clone());
+            out.push(self.population[k]);
             k += 1;
         }
         out
@@ -455,10 +430,7 @@ impl GpRun {
         // Clone each tournament winner's tree once; its parent stays in the population
         // for the "did anything change" test.
         let parents: Vec<usize> = (0..n_off).map(|_| self.tournament()).collect();
-        let mut trees: Vec<Tree> = parents
-            .iter()
-            .map(|&w| self.population[w].tree.clone())
-            .collect();
+        let mut trees: Vec<Genome> = parents.iter().map(|&w| self.population[w].genome).collect();
         for pair in trees.chunks_mut(2) {
             if let [a, b] = pair {
                 if self.rng.random_bool(cfg.p_crossover) {
@@ -527,7 +499,7 @@ impl GpRun {
             let d = match bucket
                 .iter()
                 .copied()
-                .find(|&d| inds[distinct[d]].tree.same(&inds[i].tree))
+                .find(|&d| inds[distinct[d]].same(&inds[i]))
             {
                 Some(d) => d,
                 None => {
@@ -538,9 +510,20 @@ impl GpRun {
             };
             slot[i] = Some(d);
         }
-        let trees: Vec<&Tree> = distinct.iter().map(|&i| &inds[i].tree).collect();
+        // The evaluator's boundary: only the distinct trees it is asked about are built,
+        // into the trees of earlier generations.
+        let mut pool = std::mem::take(&mut self.trees);
+        for (k, &i) in distinct.iter().enumerate() {
+            match pool.get_mut(k) {
+                Some(t) => inds[i].genome.write_tree(t),
+                None => pool.push(inds[i].genome.to_tree()),
+            }
+        }
+        let trees: Vec<&Tree> = pool[..distinct.len()].iter().collect();
         let own_left = self.cfg.budget.saturating_sub(self.runs_used);
         let (objectives, paid) = budget::pay(ev, &trees, &seeds, own_left);
+        drop(trees);
+        self.trees = pool;
         let s = seeds.len();
         let fits: Vec<f64> = (0..paid)
             .map(|d| budget::mean_objective(objectives.get(d * s..(d + 1) * s)))
@@ -586,7 +569,7 @@ impl GpRun {
                 stats.generation_best = Some(f);
             }
             if self.best.as_ref().is_none_or(|b| f > b.fitness) {
-                self.best = Some(inds[i].clone());
+                self.best = Some(inds[i]);
                 self.best_text = inds[i].text();
             }
         }
@@ -596,7 +579,7 @@ impl GpRun {
 
     fn report(&self, s: EvalStats) -> GenerationReport {
         let n = self.population.len().max(1) as f64;
-        let size: usize = self.population.iter().map(|i| i.tree.root.size()).sum();
+        let size: usize = self.population.iter().map(|i| i.genome.len()).sum();
         let (best_fitness, best_tree) = match &self.best {
             Some(b) => (b.fitness, self.best_text.clone()),
             None => (f64::NEG_INFINITY, String::new()),
@@ -667,7 +650,9 @@ impl GpRun {
                     p.first().map_or("", |p| p.message.as_str())
                 ))
             })?;
-            let mut ind = Individual::new(tree);
+            let genome = Genome::from_tree(&tree)
+                .map_err(|e| GpError::Config(format!("checkpoint tree `{text}`: {e}")))?;
+            let mut ind = Individual::new(genome);
             ind.fitness = fitness;
             Ok(ind)
         };
@@ -702,9 +687,18 @@ fn key(f: f64) -> f64 {
     }
 }
 
-/// Best first; stable, so ties keep their order.
-fn sort_best_first(pop: &mut [Individual]) {
-    pop.sort_by(|a, b| key(b.fitness).total_cmp(&key(a.fitness)));
+/// Best first; stable, so ties keep their order. Sorts indices and then moves each
+/// individual once (an individual is a 750-byte genome).
+fn sort_best_first(pop: &mut Vec<Individual>) {
+    let mut order: Vec<(f64, usize)> = pop.iter().map(|i| (key(i.fitness), 0)).collect();
+    for (k, o) in order.iter_mut().enumerate() {
+        o.1 = k;
+    }
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    if order.iter().enumerate().all(|(k, o)| o.1 == k) {
+        return;
+    }
+    *pop = order.iter().map(|o| pop[o.1]).collect();
 }
 
 /// Runs Cedrata-GP to the end of its budget or until `on_generation` says stop.

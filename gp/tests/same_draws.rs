@@ -1,5 +1,5 @@
 //! The same seed gives the same run as before the compact genome: these digests were
-//! recorded with the `bt_grammar::Tree` individuals (commit 82b5896) and hold every
+//! recorded with the `bt_grammar::Tree` individuals (before the compact genome) and hold every
 //! generation's log, the final population (texts and fitnesses) and the memo, so any change
 //! in an operator's draws, their order or their effect shows up here.
 
@@ -83,16 +83,16 @@ fn a_run_with_fixed_seeds_and_its_memo_is_unchanged() {
 /// of every result's text and of whether it changed.
 fn operator_digest(op: usize) -> u64 {
     use bt_gp::gen::half_and_half;
-    use bt_gp::{ops, TreeShape};
+    use bt_gp::{ops, Genome, TreeShape};
     use rand::{Rng, SeedableRng};
     const SHAPE: TreeShape = TreeShape { p_subtree: 0.5 };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(40 + op as u64);
-    let mut pop: Vec<Tree> = (0..30).map(|_| half_and_half(&mut rng, SHAPE)).collect();
+    let mut pop: Vec<Genome> = (0..30).map(|_| half_and_half(&mut rng, SHAPE)).collect();
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     for i in 0..20_000 {
         let x = rng.random_range(0..pop.len());
         let y = (x + 1 + rng.random_range(0..pop.len() - 1)) % pop.len();
-        let (mut a, mut b) = (pop[x].clone(), pop[y].clone());
+        let (mut a, mut b) = (pop[x], pop[y]);
         let changed = match op {
             0 => ops::crossover(&mut rng, &mut a, &mut b),
             1 => ops::uniform(&mut rng, &mut a, SHAPE),
@@ -102,8 +102,8 @@ fn operator_digest(op: usize) -> u64 {
         };
         let text = format!(
             "{changed} {} {}",
-            bt_grammar::print_one_line(&a),
-            bt_grammar::print_one_line(&b)
+            bt_grammar::print_one_line(&a.to_tree()),
+            bt_grammar::print_one_line(&b.to_tree())
         );
         h = fnv(&format!("{h}{text}"));
         pop[x] = a;

@@ -1,0 +1,631 @@
+//! The compact genome GP breeds: a Cedrata tree as a flat array of nodes in prefix order
+//! (DEAP's `PrimitiveTree` is the same idea, a list in prefix order), held inline.
+//!
+//! Why: the run clones, crosses, mutates, compares and hashes trees millions of times,
+//! and a [`bt_grammar::Tree`] costs about twenty heap allocations per clone. A Cedrata tree
+//! has at most [`MAX_NODES`] nodes of at most [`MAX_PARAMS`] parameters, so a [`Genome`] is
+//! a fixed-size `Copy` value: a clone is one memcpy, a subtree is a contiguous slice, and
+//! crossover and mutation are slice splices. Conversion to and from `Tree` happens only
+//! at the boundary (evaluation, checkpoints, the result), and [`Genome::write_one_line`]
+//! prints the same text as `bt_grammar::print_one_line` without building the tree.
+//!
+//! Invariants of a genome built by this crate: the genes are one tree in prefix order
+//! (every gene's `arity` children follow it), a leaf's parameters fill `args[..nargs]`
+//! and the rest is [`PAD`], so that `==` on genes is the structural equality of
+//! `Tree::same` (spans aside).
+
+use crate::shape::{Counts, MAX_NODES};
+use bt_grammar::{
+    ControlKind, Leaf, LeafKind, ModuleId, Node, NodeKind, Signal, Span, Tree, Value,
+};
+use std::fmt::Write;
+
+/// Most parameters of a Cedrata module (`grouping`: nmin, nmax, alpha).
+pub const MAX_PARAMS: usize = 3;
+
+/// The value in the unused parameter slots of a gene.
+pub const PAD: Value = Value::Int(0);
+
+/// What a node is: a control node of a kind, or a leaf of a module.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Op {
+    Control(ControlKind),
+    Leaf(ModuleId),
+}
+
+/// One node of a genome.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gene {
+    pub op: Op,
+    /// Children that follow in prefix order (0 for a leaf).
+    pub arity: u8,
+    /// Parameters in `args[..nargs]` (a leaf's, in catalogue order).
+    pub nargs: u8,
+    pub args: [Value; MAX_PARAMS],
+}
+
+impl Gene {
+    /// A control node of `kind` whose `arity` children follow.
+    pub fn control(kind: ControlKind, arity: usize) -> Gene {
+        Gene {
+            op: Op::Control(kind),
+            arity: arity as u8,
+            nargs: 0,
+            args: [PAD; MAX_PARAMS],
+        }
+    }
+    /// A leaf of `module` with its parameters `args[..module's parameter count]`.
+    pub fn leaf(module: ModuleId, args: [Value; MAX_PARAMS]) -> Gene {
+        let n = module.spec().params.len().min(MAX_PARAMS);
+        let mut g = Gene {
+            op: Op::Leaf(module),
+            arity: 0,
+            nargs: n as u8,
+            args: [PAD; MAX_PARAMS],
+        };
+        g.args[..n].copy_from_slice(&args[..n]);
+        g
+    }
+    pub fn module(&self) -> Option<ModuleId> {
+        match self.op {
+            Op::Leaf(m) => Some(m),
+            Op::Control(_) => None,
+        }
+    }
+    pub fn is_control(&self) -> bool {
+        matches!(self.op, Op::Control(_))
+    }
+    /// The leaf's parameters (empty for a control node).
+    pub fn params(&self) -> &[Value] {
+        &self.args[..(self.nargs as usize).min(MAX_PARAMS)]
+    }
+}
+
+const FILLER: Gene = Gene {
+    op: Op::Leaf(ModuleId::Stop),
+    arity: 0,
+    nargs: 0,
+    args: [PAD; MAX_PARAMS],
+};
+
+/// A tree (or a subtree being built) as genes in prefix order, inline.
+#[derive(Clone, Copy, Debug)]
+pub struct Genome {
+    genes: [Gene; MAX_NODES],
+    len: u8,
+}
+
+impl PartialEq for Genome {
+    /// Structural equality, as `Tree::same`.
+    fn eq(&self, other: &Genome) -> bool {
+        self.genes() == other.genes()
+    }
+}
+
+impl Default for Genome {
+    fn default() -> Genome {
+        Genome::EMPTY
+    }
+}
+
+impl Genome {
+    pub const EMPTY: Genome = Genome {
+        genes: [FILLER; MAX_NODES],
+        len: 0,
+    };
+
+    /// A one-gene genome (a leaf, as a subtree).
+    pub fn of(g: Gene) -> Genome {
+        let mut out = Genome::EMPTY;
+        out.genes[0] = g;
+        out.len = 1;
+        out
+    }
+
+    pub fn genes(&self) -> &[Gene] {
+        &self.genes[..self.len as usize]
+    }
+
+    /// The gene at `i`, mutably (`None` past the end).
+    pub fn gene_mut(&mut self, i: usize) -> Option<&mut Gene> {
+        self.genes[..self.len as usize].get_mut(i)
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Appends a gene; false (nothing appended) when the genome is full.
+    pub fn push(&mut self, g: Gene) -> bool {
+        match self.genes.get_mut(self.len as usize) {
+            Some(slot) => {
+                *slot = g;
+                self.len += 1;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Appends the genes of `other`; false (nothing appended) when they do not fit.
+    pub fn append(&mut self, other: &Genome) -> bool {
+        let (n, m) = (self.len(), other.len());
+        if n + m > MAX_NODES {
+            return false;
+        }
+        self.genes[n..n + m].copy_from_slice(other.genes());
+        self.len = (n + m) as u8;
+        true
+    }
+
+    /// Number of genes of the subtree rooted at `i` (0 if `i` is past the end).
+    pub fn subtree_len(&self, i: usize) -> usize {
+        let genes = self.genes();
+        let mut need = 1usize;
+        let mut k = i;
+        while need > 0 {
+            let Some(g) = genes.get(k) else {
+                return genes.len().saturating_sub(i);
+            };
+            need = need - 1 + g.arity as usize;
+            k += 1;
+        }
+        k - i
+    }
+
+    /// The subtree rooted at `i`.
+    pub fn subtree(&self, i: usize) -> &[Gene] {
+        let n = self.subtree_len(i);
+        self.genes().get(i..i + n).unwrap_or(&[])
+    }
+
+    /// Replaces the subtree at `i` by `with` (itself one subtree): false, and nothing
+    /// changed, if `i` is past the end or the result would not fit.
+    pub fn replace_subtree(&mut self, i: usize, with: &[Gene]) -> bool {
+        let len = self.len();
+        if i >= len {
+            return false;
+        }
+        let old = self.subtree_len(i);
+        let new_len = len - old + with.len();
+        if new_len > MAX_NODES {
+            return false;
+        }
+        self.genes.copy_within(i + old..len, i + with.len());
+        self.genes[i..i + with.len()].copy_from_slice(with);
+        self.len = new_len as u8;
+        true
+    }
+
+    /// Removes the `k`-th child subtree of the root; false if there is none.
+    pub fn remove_root_child(&mut self, k: usize) -> bool {
+        let Some(i) = self.children(0).nth(k) else {
+            return false;
+        };
+        let n = self.subtree_len(i);
+        let len = self.len();
+        self.genes.copy_within(i + n..len, i);
+        self.len = (len - n) as u8;
+        self.genes[0].arity -= 1;
+        true
+    }
+
+    /// Indices of the children of the node at `i`, in order.
+    pub fn children(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let arity = self.genes().get(i).map_or(0, |g| g.arity as usize);
+        let mut next = i + 1;
+        (0..arity).map(move |_| {
+            let c = next;
+            next += self.subtree_len(c);
+            c
+        })
+    }
+
+    /// The level of every gene (root 1), by index.
+    pub fn levels(&self) -> [u8; MAX_NODES] {
+        let mut out = [0u8; MAX_NODES];
+        // Children still expected at each level of the current path.
+        let mut open = [0usize; MAX_NODES + 1];
+        let mut depth = 0usize;
+        for (i, g) in self.genes().iter().enumerate() {
+            while depth > 0 && open[depth] == 0 {
+                depth -= 1;
+            }
+            if depth > 0 {
+                open[depth] -= 1;
+            }
+            out[i] = (depth + 1) as u8;
+            if g.arity > 0 && depth < MAX_NODES {
+                depth += 1;
+                open[depth] = g.arity as usize;
+            }
+        }
+        out
+    }
+
+    /// Action and condition leaves among `genes`.
+    pub fn counts(genes: &[Gene]) -> Counts {
+        let mut c = Counts::default();
+        for g in genes {
+            if let Op::Leaf(m) = g.op {
+                match m.kind() {
+                    LeafKind::Action => c.actions += 1,
+                    LeafKind::Condition => c.conditions += 1,
+                }
+            }
+        }
+        c
+    }
+
+    /// The genome of a tree; an error if it has more than [`MAX_NODES`] nodes, more than 3
+    /// children per node or a leaf with more than [`MAX_PARAMS`] parameters (a checked
+    /// Cedrata tree has none of these).
+    pub fn from_tree(t: &Tree) -> Result<Genome, String> {
+        fn add(out: &mut Genome, n: &Node) -> Result<(), String> {
+            let g = match &n.kind {
+                NodeKind::Control { kind, children } => {
+                    if children.len() > bt_grammar::check::MAX_CHILDREN {
+                        return Err(format!("a control node has {} children", children.len()));
+                    }
+                    Gene::control(*kind, children.len())
+                }
+                NodeKind::Leaf(l) => {
+                    if l.args.len() > MAX_PARAMS {
+                        return Err(format!("{} has {} arguments", l.module, l.args.len()));
+                    }
+                    let mut g = Gene {
+                        op: Op::Leaf(l.module),
+                        arity: 0,
+                        nargs: l.args.len() as u8,
+                        args: [PAD; MAX_PARAMS],
+                    };
+                    g.args[..l.args.len()].copy_from_slice(&l.args);
+                    g
+                }
+            };
+            if !out.push(g) {
+                return Err(format!("more than {MAX_NODES} nodes"));
+            }
+            for c in n.children() {
+                add(out, c)?;
+            }
+            Ok(())
+        }
+        let mut out = Genome::EMPTY;
+        add(&mut out, &t.root)?;
+        Ok(out)
+    }
+
+    /// The checked tree (spans empty).
+    pub fn to_tree(&self) -> Tree {
+        Tree::new(build(self.genes(), &mut 0))
+    }
+
+    /// Overwrites `t` with this genome's tree, reusing the vectors `t` already holds
+    /// where the shapes agree: the run rebuilds the trees it sends to the evaluator every
+    /// generation, and a fresh `Tree` costs about twenty allocations.
+    pub fn write_tree(&self, t: &mut Tree) {
+        fn fill(n: &mut Node, genes: &[Gene], i: &mut usize) {
+            let Some(g) = genes.get(*i) else { return };
+            n.span = Span::NONE;
+            match (g.op, &mut n.kind) {
+                (Op::Control(k), NodeKind::Control { kind, children }) => {
+                    *i += 1;
+                    *kind = k;
+                    let arity = g.arity as usize;
+                    children.truncate(arity);
+                    for c in children.iter_mut() {
+                        fill(c, genes, i);
+                    }
+                    while children.len() < arity {
+                        children.push(build(genes, i));
+                    }
+                }
+                (Op::Leaf(m), NodeKind::Leaf(l)) => {
+                    *i += 1;
+                    l.module = m;
+                    l.args.clear();
+                    l.args.extend_from_slice(g.params());
+                    l.arg_spans.clear();
+                    l.arg_spans.resize(l.args.len(), Span::NONE);
+                }
+                _ => *n = build(genes, i),
+            }
+        }
+        fill(&mut t.root, self.genes(), &mut 0);
+    }
+
+    /// Appends the canonical one-line text of the tree (`bt_grammar::print_one_line`'s).
+    pub fn write_one_line(&self, out: &mut String) {
+        fn node(out: &mut String, genes: &[Gene], i: &mut usize) {
+            let Some(g) = genes.get(*i) else { return };
+            *i += 1;
+            match g.op {
+                Op::Control(kind) => {
+                    out.push_str(kind.keyword());
+                    out.push_str(" {");
+                    for _ in 0..g.arity {
+                        out.push(' ');
+                        node(out, genes, i);
+                    }
+                    out.push_str(" }");
+                }
+                Op::Leaf(m) => {
+                    let spec = m.spec();
+                    out.push_str(spec.name);
+                    if spec.params.is_empty() {
+                        return;
+                    }
+                    out.push('(');
+                    for (k, (p, v)) in spec.params.iter().zip(g.params()).enumerate() {
+                        if k > 0 {
+                            out.push_str(", ");
+                        }
+                        out.push_str(p.name);
+                        out.push_str(" = ");
+                        write_value(out, *v);
+                    }
+                    out.push(')');
+                }
+            }
+        }
+        node(out, self.genes(), &mut 0);
+    }
+
+    /// The canonical one-line text.
+    pub fn one_line(&self) -> String {
+        let mut s = String::with_capacity(512);
+        self.write_one_line(&mut s);
+        s
+    }
+
+    /// FNV-1a over the genes' structure and values; equal genomes hash equal.
+    pub fn hash64(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
+        for g in self.genes() {
+            match g.op {
+                Op::Control(kind) => {
+                    mix(0x100 + kind as u64);
+                    mix(g.arity as u64);
+                }
+                Op::Leaf(m) => {
+                    mix(0x200 + m as u64);
+                    for v in g.params() {
+                        mix(match *v {
+                            Value::Int(i) => i as u64,
+                            Value::Real(r) => r.to_bits(),
+                            Value::Signal(Signal::Any) => 0x300,
+                            Value::Signal(Signal::One(k)) => 0x300 + k as u64,
+                        });
+                    }
+                }
+            }
+        }
+        h
+    }
+
+    /// Checks the prefix layout and padding, then every Cedrata constraint
+    /// ([`crate::shape::validate`] on the tree); the message says what fails.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.is_empty() {
+            return Err("an empty genome".into());
+        }
+        if self.subtree_len(0) != self.len() {
+            return Err(format!(
+                "the root spans {} of {} genes",
+                self.subtree_len(0),
+                self.len()
+            ));
+        }
+        for g in self.genes() {
+            let pad_ok = g.args[(g.nargs as usize).min(MAX_PARAMS)..]
+                .iter()
+                .all(|v| *v == PAD && matches!(v, Value::Int(_)));
+            match g.op {
+                Op::Control(_) if g.nargs != 0 || !pad_ok => {
+                    return Err("a control gene has parameters".into())
+                }
+                Op::Leaf(m) if g.arity != 0 => return Err(format!("leaf {m} has children")),
+                Op::Leaf(m) if !pad_ok => return Err(format!("leaf {m}: padding not PAD")),
+                _ => {}
+            }
+        }
+        crate::shape::validate(&self.to_tree())
+    }
+}
+
+/// The node of the subtree at `genes[*i]`, `*i` moved past it.
+fn build(genes: &[Gene], i: &mut usize) -> Node {
+    let Some(g) = genes.get(*i) else {
+        // Only a genome cut short gets here; it becomes an empty sequence.
+        return Node::control(ControlKind::Sequence, Vec::new());
+    };
+    *i += 1;
+    match g.op {
+        Op::Control(kind) => {
+            let children = (0..g.arity).map(|_| build(genes, i)).collect();
+            Node::control(kind, children)
+        }
+        Op::Leaf(m) => Node::leaf(Leaf::new(m, g.params().to_vec())),
+    }
+}
+
+/// A value as the canonical printer writes it (`bt_grammar::printer::value_text`), without
+/// an intermediate `String`.
+fn write_value(out: &mut String, v: Value) {
+    match v {
+        Value::Int(i) => write_int(out, i),
+        Value::Real(r) => write_real(out, r),
+        Value::Signal(Signal::Any) => out.push_str("any"),
+        Value::Signal(Signal::One(s)) => write_int(out, s as i64),
+    }
+}
+
+fn write_int(out: &mut String, i: i64) {
+    if (0..1000).contains(&i) {
+        let d = [(i / 100) as u8, (i / 10 % 10) as u8, (i % 10) as u8];
+        let skip = if i >= 100 {
+            0
+        } else if i >= 10 {
+            1
+        } else {
+            2
+        };
+        for &x in &d[skip..] {
+            out.push((b'0' + x) as char);
+        }
+    } else {
+        let _ = write!(out, "{i}");
+    }
+}
+
+/// Rust's shortest round-trip form (`{:?}`), the printer's. Fast path: a value that is
+/// exactly the double nearest `k / 100` for `0 <= k < 100 000` (every real GP draws, on
+/// the catalogue's grid of at most 2 decimals) is that decimal, trailing zeros dropped:
+/// no shorter decimal lies within its rounding interval, and `{:?}` uses no exponent in
+/// `[1e-4, 1e16)`. Anything else goes through `{:?}`.
+fn write_real(out: &mut String, r: f64) {
+    let k = (r * 100.0).round();
+    if r.is_sign_positive() && k < 100_000.0 && (k / 100.0).to_bits() == r.to_bits() {
+        let k = k as i64;
+        write_int(out, k / 100);
+        out.push('.');
+        let frac = k % 100;
+        if frac % 10 == 0 {
+            out.push((b'0' + (frac / 10) as u8) as char);
+        } else {
+            out.push((b'0' + (frac / 10) as u8) as char);
+            out.push((b'0' + (frac % 10) as u8) as char);
+        }
+    } else {
+        let _ = write!(out, "{r:?}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Tree {
+        bt_grammar::parse_and_check(s).unwrap()
+    }
+
+    #[test]
+    fn round_trips_and_prints_as_the_grammar() {
+        for src in [
+            "selector { stop }",
+            "sequence { selector* { black_floor(beta = 0.5) stop } exploration(tau = 5) }",
+            "sequence* { grouping(nmin = 3, nmax = 7, alpha = 1.97) meeting(s = any, dmin = 10.5, alpha = 1.0) }",
+            "selector { fixed_probability(beta = 0.1234567890123456789) fixed_probability(beta = 0.0) }",
+            "selector { fixed_probability(beta = 0.0000001) fixed_probability(beta = 0.995) }",
+            "selector { selector { stop stop exploration } selector { black_floor grey_floor white_floor } selector { stop black_floor } }",
+        ] {
+            let t = parse(src);
+            let g = Genome::from_tree(&t).unwrap();
+            assert!(g.to_tree().same(&t), "{src}");
+            assert_eq!(g.one_line(), bt_grammar::print_one_line(&t), "{src}");
+            g.validate().unwrap();
+            assert_eq!(Genome::from_tree(&g.to_tree()).unwrap(), g);
+        }
+    }
+
+    #[test]
+    fn write_tree_overwrites_whatever_tree_it_reuses() {
+        let srcs = [
+            "selector { stop }",
+            "sequence { selector* { black_floor(beta = 0.5) stop } exploration(tau = 5) }",
+            "sequence* { grouping(nmin = 3, nmax = 7, alpha = 1.97) selector { stop emit_signal(s = 2) } }",
+            "selector { selector { stop stop exploration } selector { black_floor grey_floor white_floor } selector { stop black_floor } }",
+        ];
+        for a in srcs {
+            for b in srcs {
+                let mut t = parse(a);
+                let g = Genome::from_tree(&parse(b)).unwrap();
+                g.write_tree(&mut t);
+                assert!(t.same(&parse(b)), "{a} -> {b}");
+                assert_eq!(t, g.to_tree(), "spans cleared too");
+            }
+        }
+    }
+
+    #[test]
+    fn reals_print_as_rust_debug() {
+        let mut x = 0u64;
+        for k in 0..100_000 {
+            for r in [
+                k as f64 / 100.0,
+                k as f64 / 10.0,
+                k as f64 * 0.01,
+                k as f64 / 7.0,
+            ] {
+                let mut s = String::new();
+                write_real(&mut s, r);
+                assert_eq!(s, format!("{r:?}"));
+                x += s.len() as u64;
+            }
+        }
+        for r in [-0.0, -1.5, 1e-7, 1e300, f64::NAN, f64::INFINITY, 0.1 + 0.2] {
+            let mut s = String::new();
+            write_real(&mut s, r);
+            assert_eq!(s, format!("{r:?}"));
+        }
+        assert!(x > 0);
+        for i in [-5, 0, 7, 10, 99, 100, 999, 1000, 123_456] {
+            let mut s = String::new();
+            write_int(&mut s, i);
+            assert_eq!(s, i.to_string());
+        }
+    }
+
+    #[test]
+    fn subtrees_levels_and_splices() {
+        let t =
+            parse("sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }");
+        let mut g = Genome::from_tree(&t).unwrap();
+        assert_eq!(g.len(), 5);
+        assert_eq!(g.subtree_len(0), 5);
+        assert_eq!(g.subtree_len(1), 3);
+        assert_eq!(g.subtree_len(4), 1);
+        assert_eq!(&g.levels()[..5], &[1, 2, 3, 3, 2]);
+        assert_eq!(g.children(0).collect::<Vec<_>>(), vec![1, 4]);
+        assert_eq!(g.hash64(), Genome::from_tree(&t).unwrap().hash64());
+        let leaf = *g.subtree(4).first().unwrap();
+        assert!(g.replace_subtree(1, &[leaf]));
+        assert_eq!(
+            g.one_line(),
+            "sequence { exploration(tau = 5) exploration(tau = 5) }"
+        );
+        assert!(g.remove_root_child(0));
+        assert_eq!(g.one_line(), "sequence { exploration(tau = 5) }");
+        g.validate().unwrap();
+        assert!(!g.replace_subtree(9, &[leaf]));
+        // 12 nodes, the most a valid tree has (8 leaves); a subtree of 4 for a leaf is 15.
+        let big = parse(
+            "selector { selector { stop stop exploration } selector { black_floor grey_floor white_floor } selector { stop black_floor } }",
+        );
+        let mut full = Genome::from_tree(&big).unwrap();
+        assert_eq!(full.len(), 12);
+        let sub: Vec<Gene> = full.subtree(1).to_vec();
+        let before = full;
+        assert!(!full.replace_subtree(2, &sub), "15 nodes do not fit");
+        assert_eq!(full, before);
+        assert!(full.replace_subtree(1, &sub), "a subtree for itself fits");
+    }
+
+    #[test]
+    fn invalid_layouts_are_reported() {
+        let t = parse("sequence { stop black_floor }");
+        let mut g = Genome::from_tree(&t).unwrap();
+        g.gene_mut(0).unwrap().arity = 3;
+        assert!(g.validate().is_err());
+        let mut g = Genome::from_tree(&t).unwrap();
+        g.gene_mut(1).unwrap().args[0] = Value::Int(1);
+        assert!(g.validate().is_err());
+    }
+}
