@@ -162,7 +162,7 @@ fn main() {
         ("fitness = node count", |t, _| t.root.size() as f64),
     ];
     let only = std::env::var("GP_BENCH_FIT").unwrap_or_default();
-    for (what, fit) in fits.into_iter().filter(|(w, _)| w.contains(only.as_str())) {
+    for (what, fit) in fits.into_iter().filter(|(w, _)| w.ends_with(only.as_str())) {
         let ev = FnEvaluator(fit);
         let cfg = GpConfig {
             seeds_per_evaluation: 1,

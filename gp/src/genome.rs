@@ -342,39 +342,58 @@ impl Genome {
 
     /// Appends the canonical one-line text of the tree (`bt_grammar::print_one_line`'s).
     pub fn write_one_line(&self, out: &mut String) {
-        fn node(out: &mut String, genes: &[Gene], i: &mut usize) {
-            let Some(g) = genes.get(*i) else { return };
-            *i += 1;
+        let pieces = leaf_pieces();
+        // Children still to print of each open control node on the current path.
+        let mut open = [0u8; MAX_NODES];
+        let mut depth = 0usize;
+        for g in self.genes() {
+            if let Some(left) = depth.checked_sub(1).and_then(|d| open.get_mut(d)) {
+                *left = left.saturating_sub(1);
+                out.push(' ');
+            }
             match g.op {
                 Op::Control(kind) => {
-                    out.push_str(kind.keyword());
-                    out.push_str(" {");
-                    for _ in 0..g.arity {
-                        out.push(' ');
-                        node(out, genes, i);
+                    out.push_str(CONTROL_OPEN[kind as usize]);
+                    if let Some(slot) = open.get_mut(depth) {
+                        *slot = g.arity;
+                        depth += 1;
                     }
-                    out.push_str(" }");
                 }
                 Op::Leaf(m) => {
-                    let spec = m.spec();
-                    out.push_str(spec.name);
-                    if spec.params.is_empty() {
-                        return;
-                    }
-                    out.push('(');
-                    for (k, (p, v)) in spec.params.iter().zip(g.params()).enumerate() {
-                        if k > 0 {
-                            out.push_str(", ");
+                    let p = &pieces[m as usize];
+                    match p.split_last() {
+                        Some((close, before)) if before.len() == g.params().len() => {
+                            for (text, v) in before.iter().zip(g.params()) {
+                                out.push_str(text);
+                                write_value(out, *v);
+                            }
+                            out.push_str(close);
                         }
-                        out.push_str(p.name);
-                        out.push_str(" = ");
-                        write_value(out, *v);
+                        None => out.push_str(m.name()),
+                        Some(_) => {
+                            // Not all parameters (only a genome made by hand): as the
+                            // grammar's printer, the ones there are.
+                            out.push_str(m.name());
+                            out.push('(');
+                            let spec = m.spec();
+                            for (k, (p, v)) in spec.params.iter().zip(g.params()).enumerate() {
+                                if k > 0 {
+                                    out.push_str(", ");
+                                }
+                                out.push_str(p.name);
+                                out.push_str(" = ");
+                                write_value(out, *v);
+                            }
+                            out.push(')');
+                        }
                     }
-                    out.push(')');
                 }
             }
+            while depth > 0 && open[depth - 1] == 0 {
+                out.push_str(" }");
+                depth -= 1;
+            }
         }
-        node(out, self.genes(), &mut 0);
     }
 
     /// The canonical one-line text.
@@ -456,6 +475,42 @@ fn build(genes: &[Gene], i: &mut usize) -> Node {
     }
 }
 
+/// `keyword {` of each control kind, in `ControlKind::ALL` order.
+const CONTROL_OPEN: [&str; 4] = ["sequence {", "selector {", "sequence* {", "selector* {"];
+
+/// The fixed text of each module's leaf, by `ModuleId`: the piece before each value
+/// (`grouping(nmin = `, `, nmax = `, `, alpha = `), then `)`. Empty for a module without
+/// parameters (its name alone). Built once from the catalogue.
+fn leaf_pieces() -> &'static [Vec<String>] {
+    static PIECES: std::sync::OnceLock<Vec<Vec<String>>> = std::sync::OnceLock::new();
+    PIECES.get_or_init(|| {
+        ModuleId::ALL
+            .iter()
+            .map(|m| {
+                let spec = m.spec();
+                if spec.params.is_empty() {
+                    return Vec::new();
+                }
+                let mut out: Vec<String> = spec
+                    .params
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| {
+                        let lead = if k == 0 {
+                            format!("{}(", spec.name)
+                        } else {
+                            ", ".to_string()
+                        };
+                        format!("{lead}{} = ", p.name)
+                    })
+                    .collect();
+                out.push(")".to_string());
+                out
+            })
+            .collect()
+    })
+}
+
 /// A value as the canonical printer writes it (`bt_grammar::printer::value_text`), without
 /// an intermediate `String`.
 fn write_value(out: &mut String, v: Value) {
@@ -532,6 +587,29 @@ mod tests {
             assert_eq!(g.one_line(), bt_grammar::print_one_line(&t), "{src}");
             g.validate().unwrap();
             assert_eq!(Genome::from_tree(&g.to_tree()).unwrap(), g);
+        }
+    }
+
+    #[test]
+    fn fixed_texts_are_the_catalogues() {
+        for k in ControlKind::ALL {
+            assert_eq!(CONTROL_OPEN[k as usize], format!("{} {{", k.keyword()));
+        }
+        for m in ModuleId::ALL {
+            let spec = m.spec();
+            let args: Vec<Value> = spec.params.iter().map(|p| p.default).collect();
+            let mut a = [PAD; MAX_PARAMS];
+            a[..args.len()].copy_from_slice(&args);
+            let g = Genome::of(Gene::leaf(m, a));
+            let leaf = bt_grammar::Leaf::new(m, args);
+            assert_eq!(g.one_line(), bt_grammar::printer::leaf_text(&leaf));
+            // a leaf short of parameters prints as the grammar prints it
+            let mut short = g;
+            if let Some(x) = short.gene_mut(0) {
+                x.nargs = x.nargs.saturating_sub(1);
+            }
+            let t = short.to_tree();
+            assert_eq!(short.one_line(), bt_grammar::print_one_line(&t));
         }
     }
 

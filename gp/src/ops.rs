@@ -23,37 +23,19 @@ use rand::Rng;
 pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
     let ca = Genome::counts(a.genes());
     let cb = Genome::counts(b.genes());
-    // Per non-root node: index, subtree length, leaf counts, whether it is a control node
-    // and whether its place takes one (level 2).
-    let describe = |t: &Genome| {
-        let levels = t.levels();
-        let mut out = [(0u8, 0u8, Counts::default(), false, false); MAX_NODES];
-        for (i, o) in out.iter_mut().enumerate().take(t.len()).skip(1) {
-            let n = t.subtree_len(i);
-            let ctl = t.genes()[i].is_control();
-            *o = (
-                i as u8,
-                n as u8,
-                Genome::counts(&t.genes()[i..i + n]),
-                ctl,
-                levels[i] <= 2,
-            );
-        }
-        out
-    };
-    let (pa, pb) = (describe(a), describe(b));
+    let (pa, pb) = (Points::of(a), Points::of(b));
     let mut pairs = [(0u8, 0u8); MAX_NODES * MAX_NODES];
     let mut n = 0;
-    for &(i, li, cp, ctl_p, level2_p) in &pa[1..a.len().max(1)] {
-        for &(j, lj, cq, ctl_q, level2_q) in &pb[1..b.len().max(1)] {
-            let placeable = (!ctl_p || level2_q) && (!ctl_q || level2_p);
+    for i in 1..a.len() {
+        for j in 1..b.len() {
+            let placeable = (!pa.control[i] || pb.level2[j]) && (!pb.control[j] || pa.level2[i]);
             if placeable
-                && ca.swap(cp, cq).fits()
-                && cb.swap(cq, cp).fits()
-                && a.genes()[i as usize..(i + li) as usize]
-                    != b.genes()[j as usize..(j + lj) as usize]
+                && ca.swap(pa.counts[i], pb.counts[j]).fits()
+                && cb.swap(pb.counts[j], pa.counts[i]).fits()
+                // Equal subtrees hash equal, so the hash only skips the comparison.
+                && (pa.hash[i] != pb.hash[j] || pa.slice(a, i) != pb.slice(b, j))
             {
-                pairs[n] = (i, j);
+                pairs[n] = (i as u8, j as u8);
                 n += 1;
             }
         }
@@ -62,10 +44,72 @@ pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
         return false;
     }
     let (i, j) = pairs[rng.random_range(0..n)];
-    let (x, y) = (*a, *b);
     let (i, j) = (i as usize, j as usize);
+    let mut from_a = [Gene::control(ControlKind::Sequence, 0); MAX_NODES];
+    let sa = pa.slice(a, i);
+    from_a[..sa.len()].copy_from_slice(sa);
+    let from_a = &from_a[..sa.len()];
     // Both results have at most 4 + 4 leaves under a valid layout: they fit.
-    a.replace_subtree(i, y.subtree(j)) && b.replace_subtree(j, x.subtree(i))
+    a.replace_subtree(i, pb.slice(b, j)) && b.replace_subtree(j, from_a)
+}
+
+/// What crossover needs of each node of a genome, by index.
+struct Points {
+    len: [u8; MAX_NODES],
+    counts: [Counts; MAX_NODES],
+    control: [bool; MAX_NODES],
+    /// Whether the node's place takes a control node (level 2).
+    level2: [bool; MAX_NODES],
+    /// A hash of the subtree (equal subtrees, equal hashes).
+    hash: [u64; MAX_NODES],
+}
+
+impl Points {
+    fn of(t: &Genome) -> Points {
+        let levels = t.levels();
+        let mut p = Points {
+            len: [0; MAX_NODES],
+            counts: [Counts::default(); MAX_NODES],
+            control: [false; MAX_NODES],
+            level2: [false; MAX_NODES],
+            hash: [0; MAX_NODES],
+        };
+        let genes = t.genes();
+        for i in 0..genes.len() {
+            let n = t.subtree_len(i);
+            let sub = &genes[i..i + n];
+            p.len[i] = n as u8;
+            p.counts[i] = Genome::counts(sub);
+            p.control[i] = genes[i].is_control();
+            p.level2[i] = levels[i] == 2;
+            p.hash[i] = subtree_hash(sub);
+        }
+        p
+    }
+    fn slice<'a>(&self, t: &'a Genome, i: usize) -> &'a [Gene] {
+        &t.genes()[i..i + self.len[i] as usize]
+    }
+}
+
+/// FNV-1a over genes, equal for genes that compare equal (`-0.0` hashed as `0.0`).
+fn subtree_hash(genes: &[Gene]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
+    for g in genes {
+        match g.op {
+            Op::Control(k) => mix(0x100 + k as u64 + ((g.arity as u64) << 16)),
+            Op::Leaf(m) => mix(0x200 + m as u64 + ((g.nargs as u64) << 16)),
+        }
+        for v in &g.args {
+            mix(match *v {
+                Value::Int(i) => i as u64,
+                Value::Real(r) => (r + 0.0).to_bits() ^ 0x5555,
+                Value::Signal(bt_grammar::Signal::Any) => 0x300,
+                Value::Signal(bt_grammar::Signal::One(k)) => 0x300 + k as u64,
+            });
+        }
+    }
+    h
 }
 
 /// Uniform mutation: a node drawn uniformly (the root included) is replaced by a fresh
@@ -116,9 +160,13 @@ pub fn shrink<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
     // Drawn even when there is no candidate, as the Tree version did.
     let k = rng.random_range(0..n.max(1));
     if k < n {
-        let (p, c) = cands[k];
-        let child = *t;
-        return replace(t, p as usize, &sub(&child, c as usize));
+        let (p, c) = (cands[k].0 as usize, cands[k].1 as usize);
+        let mut child = [Gene::control(ControlKind::Sequence, 0); MAX_NODES];
+        let sc = t.subtree(c);
+        child[..sc.len()].copy_from_slice(sc);
+        let child = &child[..sc.len()];
+        let changed = t.subtree(p) != child;
+        return t.replace_subtree(p, child) && changed;
     }
     let n = t.genes().first().map_or(0, |g| g.arity as usize);
     if n < 2 {
@@ -126,15 +174,6 @@ pub fn shrink<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
     }
     let drop = rng.random_range(0..n);
     t.remove_root_child(drop)
-}
-
-/// The subtree at `i` as a genome of its own.
-fn sub(t: &Genome, i: usize) -> Genome {
-    let mut out = Genome::EMPTY;
-    for g in t.subtree(i) {
-        out.push(*g);
-    }
-    out
 }
 
 /// Node-replacement mutation: a node drawn uniformly, the root included, becomes another
