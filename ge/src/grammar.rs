@@ -91,10 +91,6 @@ impl NtHot {
     }
 }
 
-/// Bytes of a terminal the mapper copies at once, and symbols of a production.
-pub(crate) const CHUNK: usize = 48;
-pub(crate) const PCHUNK: usize = 16;
-
 /// Symbol encoding in the table: non-terminal ids are below `TERM`.
 pub(crate) const TERM: u32 = 1 << 30;
 pub(crate) const SEP: u32 = 1 << 31;
@@ -114,15 +110,10 @@ pub struct Grammar {
     /// Terminal `t` is `pool[terms[t].0..terms[t].1]`.
     pub(crate) terms: Vec<(u32, u32)>,
     pub(crate) pool: String,
-    /// Terminal `t` as written (index `2t`) and with the separator before it (`2t + 1`),
-    /// padded to [`CHUNK`] bytes so that the mapper copies a fixed size (no `memcpy`
-    /// call); longer ones are in `term_long`.
-    pub(crate) term_chunks: Vec<[u8; CHUNK]>,
-    pub(crate) term_lens: Vec<u32>,
+    /// Terminal `t` as written (index `2t`) and with the separator before it (`2t + 1`).
     pub(crate) term_long: Vec<Box<[u8]>>,
-    /// Production `p`'s reversed symbols padded to [`PCHUNK`], and its length.
-    pub(crate) prod_chunks: Vec<[u32; PCHUNK]>,
-    pub(crate) prod_lens: Vec<u32>,
+    /// The tables of the branch-free loop, when the grammar fits them.
+    pub(crate) segments: Option<crate::segment::Segments>,
     pub(crate) sep: String,
     pub(crate) start: u32,
     pub(crate) limits: Vec<CountLimit>,
@@ -250,11 +241,8 @@ impl Grammar {
             syms_rev: Vec::new(),
             terms: Vec::new(),
             pool: String::new(),
-            term_chunks: Vec::new(),
-            term_lens: Vec::new(),
             term_long: Vec::new(),
-            prod_chunks: Vec::new(),
-            prod_lens: Vec::new(),
+            segments: None,
             sep,
             start: start_id,
             limits: limits.to_vec(),
@@ -295,24 +283,8 @@ impl Grammar {
             let plain = g.pool.as_bytes()[a as usize..b as usize].to_vec();
             let mut spaced = g.sep.as_bytes().to_vec();
             spaced.extend_from_slice(&plain);
-            for bytes in [plain, spaced] {
-                let mut chunk = [0u8; CHUNK];
-                if bytes.len() <= CHUNK {
-                    chunk[..bytes.len()].copy_from_slice(&bytes);
-                }
-                g.term_chunks.push(chunk);
-                g.term_lens.push(bytes.len() as u32);
-                g.term_long.push(bytes.into_boxed_slice());
-            }
-        }
-        for p in 0..g.prod_start.len() - 1 {
-            let syms = g.prod_syms(p);
-            let mut chunk = [0u32; PCHUNK];
-            if syms.len() <= PCHUNK {
-                chunk[..syms.len()].copy_from_slice(syms);
-            }
-            g.prod_lens.push(syms.len() as u32);
-            g.prod_chunks.push(chunk);
+            g.term_long.push(plain.into_boxed_slice());
+            g.term_long.push(spaced.into_boxed_slice());
         }
         g.hot = g
             .nts
@@ -320,11 +292,12 @@ impl Grammar {
             .map(|n| NtHot {
                 first_prod: n.first_prod,
                 n_prods: n.n_prods,
-                fastmod: (u64::MAX / n.n_prods.max(1) as u64).wrapping_add(1),
+                fastmod: crate::segment::fastmod_constant(n.n_prods),
                 counter: n.counter as u32,
             })
             .collect();
         g.max_derivation_depth = g.deepest(g.start, &mut vec![0; g.nts.len()]);
+        g.segments = crate::segment::Segments::build(&g);
         Ok(g)
     }
 

@@ -43,6 +43,7 @@ pub mod grammar;
 pub mod mapper;
 pub mod ops;
 pub mod run;
+mod segment;
 
 pub use grammar::{CountLimit, Grammar, GrammarError};
 pub use mapper::{Invalid, MapLimits, Mapped, Scratch};

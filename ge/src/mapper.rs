@@ -6,9 +6,19 @@
 //! derivation that runs out of codons is invalid. The count limits of the grammar (Cedrata:
 //! at most 4 actions and 4 conditions) are checked as the rules are expanded, so an
 //! over-full tree is reported at once instead of being derived to the end.
+//!
+//! Two loops implement this. For a non-recursive grammar whose depth fits the limit
+//! (bt.pest's `cedrata`), the branch-free loop over the segment tables of `segment.rs`;
+//! otherwise a plain symbol-by-symbol loop that tracks depth. The tests hold both to a
+//! reference mapper written from the definition above.
 
-use crate::grammar::{Grammar, CHUNK, PCHUNK, SEP, TERM};
+use crate::grammar::{Grammar, SEP, TERM};
+use crate::segment::{
+    Segments, CHUNK, CONSUME, END, FIRST_PROD, HAS_LIT, K_SHIFT, OVER, POP, REST, RUN_SHIFT, SEP_A,
+    SEP_B,
+};
 use serde::Serialize;
+use std::hint::select_unpredictable;
 
 /// Most count limits a grammar may carry.
 pub const MAX_LIMITS: usize = 4;
@@ -55,7 +65,8 @@ pub struct Mapped {
 #[derive(Default, Debug)]
 pub struct Scratch {
     stack: Vec<u64>,
-    stack32: Vec<u32>,
+    segs: Vec<u16>,
+    out: Vec<u8>,
     /// The phenotype of the last successful mapping.
     pub text: String,
 }
@@ -88,92 +99,142 @@ impl Grammar {
         scratch: &mut Scratch,
     ) -> Result<Mapped, Invalid> {
         // A non-recursive grammar whose deepest derivation fits the limit (bt.pest's
-        // `cedrata`) needs no depth bookkeeping: take the lean loop.
-        match self.max_derivation_depth {
-            Some(d) if d as usize <= limits.max_depth => {
-                self.map_shallow(genome, limits, scratch, d as usize)
+        // `cedrata`) needs no depth bookkeeping: take the branch-free loop.
+        match (self.max_derivation_depth, &self.segments) {
+            (Some(d), Some(f)) if d as usize <= limits.max_depth => {
+                self.map_segments(f, genome, limits, scratch, d as usize)
             }
             _ => self.map_tracking_depth(genome, limits, scratch),
         }
     }
 
-    /// The mapping loop without depth tracking; `depth` is reported as the grammar's bound.
-    /// Terminals and productions are copied as fixed-size chunks and the length fixed
-    /// after, which the compiler turns into a few vector moves instead of `memcpy` calls.
-    fn map_shallow(
+    /// The branch-free loop over [`Segments`] (see `segment.rs`); `depth` is reported as
+    /// the grammar's bound, which the caller has checked against the limit.
+    fn map_segments(
         &self,
+        f: &Segments,
         genome: &[u32],
         limits: MapLimits,
         scratch: &mut Scratch,
         depth_bound: usize,
     ) -> Result<Mapped, Invalid> {
-        let n = genome.len();
-        let readable = n.saturating_mul(limits.max_wraps.saturating_add(1));
-        let mut stack: Vec<u32> = std::mem::take(&mut scratch.stack32);
-        let mut bytes: Vec<u8> = std::mem::take(&mut scratch.text).into_bytes();
-        stack.clear();
-        bytes.clear();
-        stack.push(self.start);
-        let mut used = 0usize;
-        let mut counts = [0usize; MAX_LIMITS];
-        let mut pending = false;
-        let result = loop {
-            let Some(sym) = stack.pop() else {
-                break Ok(Mapped {
-                    used_codons: used,
-                    depth: depth_bound,
-                });
-            };
-            if sym < TERM {
-                if used >= readable {
-                    break Err(Invalid::CodonsExhausted { used });
+        let Scratch {
+            segs: stack,
+            out,
+            text,
+            ..
+        } = scratch;
+        text.clear();
+        // The start rule reads a codon: an empty genome is exhausted at once (and the loop
+        // may assume `genome` is not empty).
+        if genome.is_empty() {
+            return Err(Invalid::CodonsExhausted { used: 0 });
+        }
+        let readable = genome
+            .len()
+            .saturating_mul(limits.max_wraps.saturating_add(1));
+        // The buffers are plain slices inside the loop; if one is too small the mapping
+        // (a pure function of the genome) is simply done again with both doubled.
+        if stack.len() < 32 * REST {
+            stack.resize(32 * REST, 0);
+        }
+        if out.len() < 64 * CHUNK {
+            out.resize(64 * CHUNK, 0);
+        }
+        loop {
+            match self.segment_loop(f, genome, readable, stack, out) {
+                Some((result, pos)) => {
+                    let used_codons = result?;
+                    // Terminals are whole UTF-8 strings, so their concatenation is too;
+                    // checking keeps this free of `unsafe` and cannot fail.
+                    return match std::str::from_utf8(&out[..pos]) {
+                        Ok(s) => {
+                            text.push_str(s);
+                            Ok(Mapped {
+                                used_codons,
+                                depth: depth_bound,
+                            })
+                        }
+                        Err(_) => Err(Invalid::Rejected("non-UTF-8 text".into())),
+                    };
                 }
-                let nt = self.hot[sym as usize];
-                if nt.counter != 0 {
-                    let i = nt.counter as usize - 1;
-                    counts[i] += 1;
-                    if counts[i] > self.limits[i].max {
-                        break Err(Invalid::TooMany {
-                            what: self.limits[i].what,
-                            max: self.limits[i].max,
-                        });
-                    }
-                }
-                let codon = if used < n {
-                    genome[used]
-                } else {
-                    genome[used % n]
-                };
-                used += 1;
-                let p = (nt.first_prod + nt.choice(codon)) as usize;
-                let len = self.prod_lens[p] as usize;
-                if len <= PCHUNK {
-                    let old = stack.len();
-                    stack.extend_from_slice(&self.prod_chunks[p]);
-                    stack.truncate(old + len);
-                } else {
-                    stack.extend_from_slice(self.prod_syms(p));
-                }
-            } else if sym & SEP != 0 {
-                pending = true;
-            } else {
-                let t = ((sym & !TERM) as usize) * 2 + (pending && !bytes.is_empty()) as usize;
-                pending = false;
-                let len = self.term_lens[t] as usize;
-                if len <= CHUNK {
-                    let old = bytes.len();
-                    bytes.extend_from_slice(&self.term_chunks[t]);
-                    bytes.truncate(old + len);
-                } else {
-                    bytes.extend_from_slice(&self.term_long[t]);
+                None => {
+                    stack.resize(2 * stack.len(), 0);
+                    out.resize(2 * out.len(), 0);
                 }
             }
-        };
-        scratch.stack32 = stack;
-        // Terminals are whole UTF-8 strings, so the concatenation is too; the check is
-        // cheap and keeps this free of `unsafe`.
-        scratch.text = String::from_utf8(bytes).unwrap_or_default();
-        result
+        }
+    }
+
+    /// One mapping into `stack` and `out`: the codons used (or why invalid) and the text's
+    /// length, or `None` if a buffer was too small. `genome` is not empty.
+    #[inline(always)]
+    fn segment_loop(
+        &self,
+        f: &Segments,
+        genome: &[u32],
+        readable: usize,
+        stack: &mut [u16],
+        out: &mut [u8],
+    ) -> Option<(Result<usize, Invalid>, usize)> {
+        let n = genome.len();
+        // Power-of-two tables indexed through masks: no bounds checks in the loop.
+        let (segs, prods, runs) = (&f.segs[..], &f.prods[..], &f.runs[..]);
+        let (seg_mask, prod_mask, run_mask) = (segs.len() - 1, prods.len() - 1, runs.len() - 1);
+        let stack_limit = stack.len().checked_sub(REST)?;
+        let out_limit = out.len().checked_sub(CHUNK)?;
+        // The end marker (segment 0) at the bottom; the current segment is held apart.
+        *stack.first_mut()? = 0;
+        let mut top = 1usize;
+        let mut cur = f.start;
+        let (mut pos, mut pending, mut used, mut counts) = (0usize, 0u64, 0usize, f.counts0);
+        loop {
+            let w = cur.w;
+            if w & END != 0 {
+                return Some((Ok(used), pos));
+            }
+            // The terminal run, after a separator if one is pending and text was written.
+            if pos > out_limit || top > stack_limit {
+                return None;
+            }
+            let pend = pending | (w >> SEP_A & 1);
+            let r = ((w >> RUN_SHIFT) & 0xffff) as usize + (pend & (pos != 0) as u64) as usize;
+            let run = &runs[r & run_mask];
+            out[pos..pos + CHUNK].copy_from_slice(&run.bytes);
+            pos += run.len as usize;
+            pending = (pend & !(w >> HAS_LIT)) & 1 | (w >> SEP_B & 1);
+            // The non-terminal ("none" reads no codon, has one choice and pops).
+            let consume = (w >> CONSUME & 1) as usize;
+            if used + consume > readable {
+                return Some((Err(Invalid::CodonsExhausted { used }), pos));
+            }
+            counts += cur.inc;
+            if counts & OVER != 0 {
+                let l = &self.limits[(counts & OVER).trailing_zeros() as usize / 8];
+                let e = Invalid::TooMany {
+                    what: l.what,
+                    max: l.max,
+                };
+                return Some((Err(e), pos));
+            }
+            let codon = if used < n {
+                genome[used]
+            } else {
+                genome[used % n]
+            };
+            used += consume;
+            let k = (w >> K_SHIFT) & 0xffff;
+            let choice = ((cur.m.wrapping_mul(codon as u64) as u128 * k as u128) >> 64) as usize;
+            let prod = &prods[((w & FIRST_PROD) as usize + choice) & prod_mask];
+            // Push the production's other segments; then either go on with its first, or
+            // ("none") pop. Both are computed and one is selected without a branch.
+            stack[top..top + REST].copy_from_slice(&prod.rest);
+            let pop = w & POP != 0;
+            let below = top - 1;
+            let popped = &segs[stack[below] as usize & seg_mask];
+            top = select_unpredictable(pop, below, top + prod.n_rest as usize);
+            cur = *select_unpredictable(pop, popped, &prod.first);
+        }
     }
 
     /// The general loop: every stack entry carries its depth.
