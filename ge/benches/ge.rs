@@ -89,20 +89,25 @@ fn main() {
         used_sum as f64 / valid.max(1) as f64
     );
 
+    // schedstat advances in scheduler ticks (4 ms here), so each sample maps the 100 000
+    // genomes several times (about 0.3 s) to keep that granularity near 1 %.
+    let passes = 8;
     let mut rates = Vec::new();
-    for _ in 0..5 {
+    for _ in 0..7 {
         let c0 = cpu_ns();
         let t = Instant::now();
         let mut ok = 0usize;
-        for genome in &genomes {
-            if g.map(black_box(genome), MapLimits::default(), &mut s)
-                .is_ok()
-            {
-                ok += s.text.len();
+        for _ in 0..passes {
+            for genome in &genomes {
+                if g.map(black_box(genome), MapLimits::default(), &mut s)
+                    .is_ok()
+                {
+                    ok += s.text.len();
+                }
             }
         }
         black_box(ok);
-        rates.push(genomes.len() as f64 / cpu_secs(c0, &t));
+        rates.push((passes * genomes.len()) as f64 / cpu_secs(c0, &t));
     }
     report(
         "genotype→phenotype, random genomes U[100,300]",
@@ -114,11 +119,11 @@ fn main() {
     // stays in cache (the 100 000 genomes above are 80 MB, so each mapping starts with a
     // cache miss on its genome).
     let mut rates = Vec::new();
-    for _ in 0..5 {
+    for _ in 0..7 {
         let c0 = cpu_ns();
         let t = Instant::now();
         let mut ok = 0usize;
-        for _ in 0..100 {
+        for _ in 0..100 * passes {
             for genome in &genomes[..1000] {
                 if g.map(black_box(genome), MapLimits::default(), &mut s)
                     .is_ok()
@@ -128,10 +133,10 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push(100_000.0 / cpu_secs(c0, &t));
+        rates.push((100_000 * passes) as f64 / cpu_secs(c0, &t));
     }
     report(
-        "genotype→phenotype, 1000 genomes in cache ×100",
+        "genotype→phenotype, 1000 genomes in cache ×800",
         "maps",
         rates,
         Some(43_490.0),
