@@ -329,10 +329,19 @@ impl Genome {
                 (Op::Leaf(m), NodeKind::Leaf(l)) => {
                     *i += 1;
                     l.module = m;
-                    l.args.clear();
-                    l.args.extend_from_slice(g.params());
-                    l.arg_spans.clear();
-                    l.arg_spans.resize(l.args.len(), Span::NONE);
+                    let args = g.params();
+                    if l.args.len() == args.len() {
+                        l.args.copy_from_slice(args);
+                    } else {
+                        l.args.clear();
+                        l.args.extend_from_slice(args);
+                    }
+                    if l.arg_spans.len() == args.len() {
+                        l.arg_spans.fill(Span::NONE);
+                    } else {
+                        l.arg_spans.clear();
+                        l.arg_spans.resize(args.len(), Span::NONE);
+                    }
                 }
                 _ => *n = build(genes, i),
             }
@@ -341,7 +350,81 @@ impl Genome {
     }
 
     /// Appends the canonical one-line text of the tree (`bt_grammar::print_one_line`'s).
+    ///
+    /// The text is assembled in a reused buffer from fixed pieces copied as whole chunks
+    /// (the trivial fitness of the GP benchmark is this text's length, so it runs once per
+    /// offspring); [`Genome::write_one_line_plain`] writes the same text when a piece or
+    /// the text does not fit.
     pub fn write_one_line(&self, out: &mut String) {
+        let Some(pieces) = pieces() else {
+            return self.write_one_line_plain(out);
+        };
+        thread_local! {
+            // Reused, so that no call clears 2 kB.
+            static BYTES: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        BYTES.with_borrow_mut(|bytes| {
+            if bytes.len() < BUF {
+                bytes.resize(BUF, 0);
+            }
+            let mut buf = Buf {
+                bytes,
+                pos: 0,
+                full: false,
+            };
+            self.assemble(pieces, &mut buf);
+            match std::str::from_utf8(buf.bytes.get(..buf.pos).unwrap_or(&[])) {
+                Ok(text) if !buf.full => out.push_str(text),
+                _ => self.write_one_line_plain(out),
+            }
+        })
+    }
+
+    /// The fast printer's work: the text into `buf` (`buf.full` if it did not fit or a
+    /// leaf lacks parameters).
+    fn assemble(&self, pieces: &Pieces, buf: &mut Buf<'_>) {
+        let mut open = [0u8; MAX_NODES];
+        let mut depth = 0usize;
+        for g in self.genes() {
+            if let Some(left) = depth.checked_sub(1).and_then(|d| open.get_mut(d)) {
+                *left = left.saturating_sub(1);
+                buf.byte(b' ');
+            }
+            match g.op {
+                Op::Control(kind) => {
+                    buf.piece(&pieces.control[kind as usize]);
+                    if let Some(slot) = open.get_mut(depth) {
+                        *slot = g.arity;
+                        depth += 1;
+                    }
+                }
+                Op::Leaf(m) => {
+                    let p = &pieces.leaf[m as usize];
+                    match p.split_last() {
+                        Some((close, before)) if before.len() == g.params().len() => {
+                            for (text, v) in before.iter().zip(g.params()) {
+                                buf.piece(text);
+                                buf.value(*v);
+                            }
+                            buf.piece(close);
+                        }
+                        _ => {
+                            buf.full = true;
+                            return;
+                        }
+                    }
+                }
+            }
+            while depth > 0 && open[depth - 1] == 0 {
+                buf.byte(b' ');
+                buf.byte(b'}');
+                depth -= 1;
+            }
+        }
+    }
+
+    /// [`Genome::write_one_line`] piece by piece into the `String`.
+    pub fn write_one_line_plain(&self, out: &mut String) {
         let pieces = leaf_pieces();
         // Children still to print of each open control node on the current path.
         let mut open = [0u8; MAX_NODES];
@@ -475,6 +558,130 @@ fn build(genes: &[Gene], i: &mut usize) -> Node {
     }
 }
 
+/// Longest fixed piece of text (`inverted_neighborhood_count(eta = ` is 34 bytes).
+const CHUNK: usize = 48;
+/// Longest text the fast printer assembles (a valid tree prints in under 1 kB).
+const BUF: usize = 2048;
+
+/// A fixed piece of text, padded so that it is copied as one `CHUNK`-byte move.
+#[derive(Clone, Copy)]
+struct Piece {
+    bytes: [u8; CHUNK],
+    len: u8,
+}
+
+impl Piece {
+    fn new(s: &str) -> Option<Piece> {
+        let mut bytes = [0u8; CHUNK];
+        bytes.get_mut(..s.len())?.copy_from_slice(s.as_bytes());
+        Some(Piece {
+            bytes,
+            len: s.len() as u8,
+        })
+    }
+}
+
+struct Pieces {
+    /// By `ModuleId`: [`leaf_pieces`] (a parameterless module: its name alone).
+    leaf: Vec<Vec<Piece>>,
+    /// By control kind: `keyword {`.
+    control: Vec<Piece>,
+}
+
+/// The pieces, built once; `None` if one does not fit a chunk (then the plain printer).
+fn pieces() -> Option<&'static Pieces> {
+    static PIECES: std::sync::OnceLock<Option<Pieces>> = std::sync::OnceLock::new();
+    PIECES
+        .get_or_init(|| {
+            let leaf = leaf_pieces()
+                .iter()
+                .zip(ModuleId::ALL)
+                .map(|(p, m)| match p.is_empty() {
+                    true => Some(vec![Piece::new(m.name())?]),
+                    false => p.iter().map(|s| Piece::new(s)).collect(),
+                })
+                .collect::<Option<Vec<_>>>()?;
+            let control = CONTROL_OPEN
+                .iter()
+                .map(|s| Piece::new(s))
+                .collect::<Option<Vec<_>>>()?;
+            Some(Pieces { leaf, control })
+        })
+        .as_ref()
+}
+
+/// The fast printer's stack buffer; `full` once something did not fit.
+struct Buf<'a> {
+    bytes: &'a mut [u8],
+    pos: usize,
+    full: bool,
+}
+
+impl Buf<'_> {
+    fn piece(&mut self, p: &Piece) {
+        match self.bytes.get_mut(self.pos..self.pos + CHUNK) {
+            Some(dst) => {
+                dst.copy_from_slice(&p.bytes);
+                self.pos += p.len as usize;
+            }
+            None => self.full = true,
+        }
+    }
+    fn byte(&mut self, b: u8) {
+        match self.bytes.get_mut(self.pos) {
+            Some(d) => {
+                *d = b;
+                self.pos += 1;
+            }
+            None => self.full = true,
+        }
+    }
+    fn digits(&mut self, x: u32) {
+        let mut d = [0u8; 3];
+        let n = small_digits(&mut d, x);
+        for &b in &d[3 - n..] {
+            self.byte(b);
+        }
+    }
+    fn value(&mut self, v: Value) {
+        match v {
+            Value::Int(i) if (0..1000).contains(&i) => self.digits(i as u32),
+            Value::Real(r) => match grid_hundredths(r) {
+                Some(k) => {
+                    self.digits(k / 100);
+                    self.byte(b'.');
+                    let frac = k % 100;
+                    self.byte(b'0' + (frac / 10) as u8);
+                    if frac % 10 != 0 {
+                        self.byte(b'0' + (frac % 10) as u8);
+                    }
+                }
+                None => {
+                    let _ = write!(self, "{r:?}");
+                }
+            },
+            Value::Signal(Signal::Any) => {
+                for &b in b"any" {
+                    self.byte(b);
+                }
+            }
+            Value::Signal(Signal::One(s)) => self.digits(s as u32),
+            Value::Int(i) => {
+                let _ = write!(self, "{i}");
+            }
+        }
+    }
+}
+
+impl std::fmt::Write for Buf<'_> {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        for b in s.bytes() {
+            self.byte(b);
+        }
+        Ok(())
+    }
+}
+
 /// `keyword {` of each control kind, in `ControlKind::ALL` order.
 const CONTROL_OPEN: [&str; 4] = ["sequence {", "selector {", "sequence* {", "selector* {"];
 
@@ -524,42 +731,61 @@ fn write_value(out: &mut String, v: Value) {
 
 fn write_int(out: &mut String, i: i64) {
     if (0..1000).contains(&i) {
-        let d = [(i / 100) as u8, (i / 10 % 10) as u8, (i % 10) as u8];
-        let skip = if i >= 100 {
-            0
-        } else if i >= 10 {
-            1
-        } else {
-            2
-        };
-        for &x in &d[skip..] {
-            out.push((b'0' + x) as char);
+        let mut buf = [0u8; 3];
+        let n = small_digits(&mut buf, i as u32);
+        for &b in &buf[3 - n..] {
+            out.push(b as char);
         }
     } else {
         let _ = write!(out, "{i}");
     }
 }
 
-/// Rust's shortest round-trip form (`{:?}`), the printer's. Fast path: a value that is
-/// exactly the double nearest `k / 100` for `0 <= k < 100 000` (every real GP draws, on
-/// the catalogue's grid of at most 2 decimals) is that decimal, trailing zeros dropped:
-/// no shorter decimal lies within its rounding interval, and `{:?}` uses no exponent in
-/// `[1e-4, 1e16)`. Anything else goes through `{:?}`.
-fn write_real(out: &mut String, r: f64) {
-    let k = (r * 100.0).round();
-    if r.is_sign_positive() && k < 100_000.0 && (k / 100.0).to_bits() == r.to_bits() {
-        let k = k as i64;
-        write_int(out, k / 100);
-        out.push('.');
-        let frac = k % 100;
-        if frac % 10 == 0 {
-            out.push((b'0' + (frac / 10) as u8) as char);
-        } else {
-            out.push((b'0' + (frac / 10) as u8) as char);
-            out.push((b'0' + (frac % 10) as u8) as char);
-        }
+/// Writes `x < 1000` right-aligned in `buf`; returns how many digits.
+fn small_digits(buf: &mut [u8; 3], x: u32) -> usize {
+    buf[2] = b'0' + (x % 10) as u8;
+    buf[1] = b'0' + (x / 10 % 10) as u8;
+    buf[0] = b'0' + (x / 100 % 10) as u8;
+    if x >= 100 {
+        3
+    } else if x >= 10 {
+        2
     } else {
-        let _ = write!(out, "{r:?}");
+        1
+    }
+}
+
+/// `k` when `r` is exactly the double nearest `k / 100` for `0 <= k < 100 000` (every
+/// real GP draws, on the catalogue's grid of at most 2 decimals). Rust's shortest
+/// round-trip form (`{:?}`, the printer's) of such a value is that decimal with trailing
+/// zeros dropped: no shorter decimal lies within its rounding interval, and `{:?}` uses
+/// no exponent in `[1e-4, 1e16)`.
+fn grid_hundredths(r: f64) -> Option<u32> {
+    // Truncating `r * 100 + 0.5` rounds a non-negative value; the check makes any wrong
+    // guess `None` (the slow path), never a wrong text.
+    let guess = r * 100.0 + 0.5;
+    if !(r.is_sign_positive() && guess < 100_000.0) {
+        return None;
+    }
+    let k = guess as u32;
+    ((k as f64 / 100.0).to_bits() == r.to_bits()).then_some(k)
+}
+
+/// `{:?}` of a real, the canonical printer's form.
+fn write_real(out: &mut String, r: f64) {
+    match grid_hundredths(r) {
+        Some(k) => {
+            write_int(out, (k / 100) as i64);
+            out.push('.');
+            let frac = k % 100;
+            out.push((b'0' + (frac / 10) as u8) as char);
+            if frac % 10 != 0 {
+                out.push((b'0' + (frac % 10) as u8) as char);
+            }
+        }
+        None => {
+            let _ = write!(out, "{r:?}");
+        }
     }
 }
 
@@ -585,6 +811,9 @@ mod tests {
             let g = Genome::from_tree(&t).unwrap();
             assert!(g.to_tree().same(&t), "{src}");
             assert_eq!(g.one_line(), bt_grammar::print_one_line(&t), "{src}");
+            let mut plain = String::new();
+            g.write_one_line_plain(&mut plain);
+            assert_eq!(plain, g.one_line(), "{src}");
             g.validate().unwrap();
             assert_eq!(Genome::from_tree(&g.to_tree()).unwrap(), g);
         }

@@ -12,6 +12,7 @@
 use crate::gen::{self, nmin_nmax, random_value, TreeShape};
 use crate::genome::{Gene, Genome, Op};
 use crate::shape::{Counts, MAX_NODES};
+use bt_grammar::check::{MAX_ACTIONS, MAX_CONDITIONS};
 use bt_grammar::{ControlKind, LeafKind, ModuleId, Value};
 use rand::Rng;
 
@@ -21,19 +22,23 @@ use rand::Rng;
 /// Pairs of identical subtrees are skipped, since swapping them changes nothing. The root
 /// is not a crossover point: swapping roots swaps whole trees.
 pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
-    let ca = Genome::counts(a.genes());
-    let cb = Genome::counts(b.genes());
     let (pa, pb) = (Points::of(a), Points::of(b));
     let mut pairs = [(0u8, 0u8); MAX_NODES * MAX_NODES];
     let mut n = 0;
     for i in 1..a.len() {
         for j in 1..b.len() {
+            // Each tree keeps at most 4 actions and 4 conditions after the swap: what
+            // comes in fits the room the tree has once what goes out is gone.
+            let fits = pb.actions[j] <= pa.action_room[i]
+                && pb.conditions[j] <= pa.condition_room[i]
+                && pa.actions[i] <= pb.action_room[j]
+                && pa.conditions[i] <= pb.condition_room[j];
             let placeable = (!pa.control[i] || pb.level2[j]) && (!pb.control[j] || pa.level2[i]);
-            if placeable
-                && ca.swap(pa.counts[i], pb.counts[j]).fits()
-                && cb.swap(pb.counts[j], pa.counts[i]).fits()
-                // Equal subtrees hash equal, so the hash only skips the comparison.
-                && (pa.hash[i] != pb.hash[j] || pa.slice(a, i) != pb.slice(b, j))
+            if fits
+                && placeable
+                && (pa.len[i] != pb.len[j]
+                    || a.genes()[i].op != b.genes()[j].op
+                    || pa.slice(a, i) != pb.slice(b, j))
             {
                 pairs[n] = (i as u8, j as u8);
                 n += 1;
@@ -56,60 +61,73 @@ pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
 /// What crossover needs of each node of a genome, by index.
 struct Points {
     len: [u8; MAX_NODES],
-    counts: [Counts; MAX_NODES],
+    /// Action and condition leaves of the subtree.
+    actions: [u8; MAX_NODES],
+    conditions: [u8; MAX_NODES],
+    /// Leaves of each kind the tree could take in place of the subtree.
+    action_room: [u8; MAX_NODES],
+    condition_room: [u8; MAX_NODES],
     control: [bool; MAX_NODES],
     /// Whether the node's place takes a control node (level 2).
     level2: [bool; MAX_NODES],
-    /// A hash of the subtree (equal subtrees, equal hashes).
-    hash: [u64; MAX_NODES],
 }
 
 impl Points {
+    /// One pass from the last gene back: a node's children are complete subtrees by then.
     fn of(t: &Genome) -> Points {
         let levels = t.levels();
         let mut p = Points {
             len: [0; MAX_NODES],
-            counts: [Counts::default(); MAX_NODES],
+            actions: [0; MAX_NODES],
+            conditions: [0; MAX_NODES],
+            action_room: [0; MAX_NODES],
+            condition_room: [0; MAX_NODES],
             control: [false; MAX_NODES],
             level2: [false; MAX_NODES],
-            hash: [0; MAX_NODES],
         };
-        let genes = t.genes();
-        for i in 0..genes.len() {
-            let n = t.subtree_len(i);
-            let sub = &genes[i..i + n];
-            p.len[i] = n as u8;
-            p.counts[i] = Genome::counts(sub);
-            p.control[i] = genes[i].is_control();
+        // Roots of the complete subtrees after the current gene, first child on top.
+        let mut stack = [0u8; MAX_NODES];
+        let mut top = 0;
+        for (i, g) in t.genes().iter().enumerate().rev() {
+            let (mut len, mut act, mut cond) = (1u8, 0u8, 0u8);
+            match g.op {
+                Op::Leaf(m) => match m.kind() {
+                    LeafKind::Action => act = 1,
+                    LeafKind::Condition => cond = 1,
+                },
+                Op::Control(_) => {
+                    for _ in 0..g.arity {
+                        if top == 0 {
+                            break;
+                        }
+                        top -= 1;
+                        let k = stack[top] as usize;
+                        len += p.len[k];
+                        act += p.actions[k];
+                        cond += p.conditions[k];
+                    }
+                }
+            }
+            p.len[i] = len;
+            p.actions[i] = act;
+            p.conditions[i] = cond;
+            p.control[i] = g.is_control();
             p.level2[i] = levels[i] == 2;
-            p.hash[i] = subtree_hash(sub);
+            stack[top] = i as u8;
+            top += 1;
+        }
+        let (ta, tc) = (p.actions[0] as usize, p.conditions[0] as usize);
+        for i in 0..t.len() {
+            p.action_room[i] = (MAX_ACTIONS + p.actions[i] as usize).saturating_sub(ta) as u8;
+            p.condition_room[i] =
+                (MAX_CONDITIONS + p.conditions[i] as usize).saturating_sub(tc) as u8;
         }
         p
     }
     fn slice<'a>(&self, t: &'a Genome, i: usize) -> &'a [Gene] {
-        &t.genes()[i..i + self.len[i] as usize]
+        let n = self.len[i] as usize;
+        t.genes().get(i..i + n).unwrap_or(&[])
     }
-}
-
-/// FNV-1a over genes, equal for genes that compare equal (`-0.0` hashed as `0.0`).
-fn subtree_hash(genes: &[Gene]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
-    for g in genes {
-        match g.op {
-            Op::Control(k) => mix(0x100 + k as u64 + ((g.arity as u64) << 16)),
-            Op::Leaf(m) => mix(0x200 + m as u64 + ((g.nargs as u64) << 16)),
-        }
-        for v in &g.args {
-            mix(match *v {
-                Value::Int(i) => i as u64,
-                Value::Real(r) => (r + 0.0).to_bits() ^ 0x5555,
-                Value::Signal(bt_grammar::Signal::Any) => 0x300,
-                Value::Signal(bt_grammar::Signal::One(k)) => 0x300 + k as u64,
-            });
-        }
-    }
-    h
 }
 
 /// Uniform mutation: a node drawn uniformly (the root included) is replaced by a fresh
