@@ -1,11 +1,15 @@
 //! `bt-gp`: Cedrata-GP, genetic programming on behavior trees (paper Table 2), after the
 //! DEAP setup of the paper.
 //!
-//! Individuals are checked trees ([`bt_grammar::Tree`]). [`gen`] draws half-and-half
-//! trees, [`ops`] holds one-point crossover and the uniform, shrink, node-replacement and
-//! ephemeral mutations, [`run()`] (or [`GpRun`] for step-by-step control and checkpoints)
-//! is the elitist generational loop: tournament of 3, crossover 0.8, mutation chain
-//! 0.05/0.1/0.5/0.5, population 25, 3 elites.
+//! Individuals are compact genomes ([`Genome`]): a tree's nodes in prefix order, held
+//! inline (at most 13 nodes of at most 3 parameters), so that a clone is a memcpy and
+//! crossover and mutation are slice splices (a `bt_grammar::Tree` costs about twenty
+//! allocations per clone). Trees are built only at the boundary: the distinct trees sent
+//! to the evaluator, the result, and checkpoints (canonical texts). [`gen`] draws
+//! half-and-half trees, [`ops`] holds one-point crossover and the uniform, shrink,
+//! node-replacement and ephemeral mutations, [`run()`] (or [`GpRun`] for step-by-step
+//! control and checkpoints) is the elitist generational loop: tournament of 3, crossover
+//! 0.8, mutation chain 0.05/0.1/0.5/0.5, population 25, 3 elites.
 //!
 //! Decisions (documented where DEAP and the paper leave room): heights 1–2 (DEAP's
 //! convention, root depth 0: Cedrata's three levels); grow trees put a control node at
@@ -22,7 +26,16 @@
 //!   node, at most 3 levels, 1–3 children, level-3 nodes leaves), at most 4 actions and 4
 //!   conditions, parameters in their catalogue domains, `nmin <= nmax`. Nothing is
 //!   repaired, rejected or retried; the tests apply each operator 100 000 times and check
-//!   every result with [`shape::validate`] and with `bt_grammar::parse_and_check`.
+//!   every result with [`Genome::validate`] (prefix layout and padding, then
+//!   [`shape::validate`] on the tree) and, on a sample, with `bt_grammar::parse_and_check`
+//!   on the printed text.
+//! - A genome is its tree: `Genome::from_tree` and `Genome::to_tree` round-trip, genome
+//!   equality is `Tree::same`, and `Genome::write_one_line` writes exactly
+//!   `bt_grammar::print_one_line`'s text (tested), so checkpoints, logs and the memo hold
+//!   the same texts as when individuals were trees.
+//! - The operators and generators make the same random draws in the same order as the
+//!   tree-based ones did: `tests/same_draws.rs` holds digests of whole runs and of each
+//!   operator's results recorded before the genome.
 //! - Parameters are drawn from the catalogue's domains (`bt_grammar::catalogue`), never
 //!   from a list written here.
 //! - A run is a pure function of its configuration, its seed and the evaluator's answers:

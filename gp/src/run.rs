@@ -29,6 +29,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// Cedrata-GP's parameters (paper Table 2) and the run's budget.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -483,9 +484,7 @@ impl GpRun {
         };
         let mut stats = EvalStats::default();
         let fixed = self.cfg.seed_schedule == SeedSchedule::Fixed;
-        // Distinct trees by hash (confirmed structurally), in order of first appearance.
-        let mut index: HashMap<u64, Vec<usize>> = HashMap::new();
-        let mut distinct: Vec<usize> = Vec::new();
+        let mut distinct = Distinct::default();
         let mut slot: Vec<Option<usize>> = vec![None; inds.len()];
         let mut memo_hits: Vec<(usize, f64)> = Vec::new();
         for &i in which {
@@ -495,21 +494,9 @@ impl GpRun {
                     continue;
                 }
             }
-            let bucket = index.entry(inds[i].hash).or_default();
-            let d = match bucket
-                .iter()
-                .copied()
-                .find(|&d| inds[distinct[d]].same(&inds[i]))
-            {
-                Some(d) => d,
-                None => {
-                    distinct.push(i);
-                    bucket.push(distinct.len() - 1);
-                    distinct.len() - 1
-                }
-            };
-            slot[i] = Some(d);
+            slot[i] = Some(distinct.find_or_add(inds, i));
         }
+        let distinct = distinct.first_of;
         // The evaluator's boundary: only the distinct trees it is asked about are built,
         // into the trees of earlier generations.
         let mut pool = std::mem::take(&mut self.trees);
@@ -664,6 +651,60 @@ impl GpRun {
             run.best_text = text.clone();
         }
         Ok(run)
+    }
+}
+
+/// Distinct trees in order of first appearance, found by hash and confirmed gene by gene.
+#[derive(Default)]
+struct Distinct {
+    /// Index (in the individuals) of each distinct tree's first occurrence.
+    first_of: Vec<usize>,
+    /// The first distinct tree with a hash.
+    by_hash: HashMap<u64, usize, BuildHasherDefault<KeyIsHash>>,
+    /// The next distinct tree with the same hash (a collision), per distinct tree.
+    next: Vec<Option<usize>>,
+}
+
+impl Distinct {
+    /// The distinct tree that `inds[i]` is, added if it is new.
+    fn find_or_add(&mut self, inds: &[Individual], i: usize) -> usize {
+        let mut at = self.by_hash.get(&inds[i].hash).copied();
+        let mut last = None;
+        while let Some(d) = at {
+            if inds[self.first_of[d]].same(&inds[i]) {
+                return d;
+            }
+            last = Some(d);
+            at = self.next[d];
+        }
+        let new = self.first_of.len();
+        self.first_of.push(i);
+        self.next.push(None);
+        match last {
+            Some(l) => self.next[l] = Some(new),
+            None => {
+                self.by_hash.insert(inds[i].hash, new);
+            }
+        }
+        new
+    }
+}
+
+/// A hasher for keys that are already hashes ([`Genome::hash64`]).
+#[derive(Default)]
+struct KeyIsHash(u64);
+
+impl Hasher for KeyIsHash {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = x;
     }
 }
 
@@ -891,6 +932,21 @@ mod tests {
         let mut r = GpRun::resume(&ck).unwrap();
         assert!(r.step(&ev).is_none());
         assert!(r.is_finished());
+    }
+
+    #[test]
+    fn distinct_trees_are_found_through_hash_collisions() {
+        let g = |src: &str| {
+            Individual::new(Genome::from_tree(&bt_grammar::parse_and_check(src).unwrap()).unwrap())
+        };
+        let (a, b) = (g("sequence { stop }"), g("selector { stop }"));
+        // b forced onto a's hash: a collision that only the genes can settle
+        let b = Individual { hash: a.hash, ..b };
+        let inds = [a, b, a, b, g("sequence { stop }")];
+        let mut d = Distinct::default();
+        let found: Vec<usize> = (0..inds.len()).map(|i| d.find_or_add(&inds, i)).collect();
+        assert_eq!(found, vec![0, 1, 0, 1, 0]);
+        assert_eq!(d.first_of, vec![0, 1]);
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The Cedrata shape, by level: where a node sits, what may sit there, and a validity
-//! check that the operators' tests hold every result to.
+//! The Cedrata shape, by level: leaf counts and the room they leave, and a validity check
+//! that the operators' tests hold every result to.
 //!
 //! Level 1 is the root (a control node with 1–3 children), level 2 its children (a leaf, or
 //! a control node with 1–3 leaves), level 3 their children (leaves only). A tree has at most
@@ -8,24 +8,6 @@
 
 use bt_grammar::check::{MAX_ACTIONS, MAX_CHILDREN, MAX_CONDITIONS};
 use bt_grammar::{LeafKind, Node, NodeKind, ParamType, Signal, Tree, Value};
-
-/// The place of a node in a Cedrata tree.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Pos {
-    Root,
-    /// Child `i` of the root.
-    L2(usize),
-    /// Child `j` of the root's child `i`.
-    L3(usize, usize),
-}
-
-impl Pos {
-    /// Whether a control node may sit here (the root and level 2 take one; level 3 does
-    /// not).
-    pub fn takes_control(self) -> bool {
-        !matches!(self, Pos::L3(..))
-    }
-}
 
 /// Action and condition leaves of a subtree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -83,70 +65,9 @@ impl Room {
     }
 }
 
-/// Most nodes of a Cedrata tree: the root, 3 level-2 nodes, 9 level-3 leaves.
+/// Most nodes of a Cedrata tree's layout: the root, 3 level-2 nodes, 9 level-3 leaves
+/// (the leaf limits allow 8, so a valid tree has at most 12; a genome holds 13).
 pub const MAX_NODES: usize = 13;
-
-/// The positions of a tree, held inline (the operators run millions of times, and a
-/// Cedrata tree has at most [`MAX_NODES`] nodes).
-#[derive(Clone, Copy, Debug)]
-pub struct Positions {
-    items: [Pos; MAX_NODES],
-    len: usize,
-}
-
-impl Positions {
-    pub fn as_slice(&self) -> &[Pos] {
-        &self.items[..self.len]
-    }
-    fn push(&mut self, p: Pos) {
-        // A valid tree never has more; extra nodes of an invalid tree are not offered to
-        // the operators rather than panicking.
-        if self.len < MAX_NODES {
-            self.items[self.len] = p;
-            self.len += 1;
-        }
-    }
-}
-
-/// Every position of a tree, in pre-order.
-pub fn positions(t: &Tree) -> Positions {
-    let mut out = Positions {
-        items: [Pos::Root; MAX_NODES],
-        len: 0,
-    };
-    out.push(Pos::Root);
-    for (i, c) in t.root.children().iter().enumerate() {
-        out.push(Pos::L2(i));
-        for j in 0..c.children().len() {
-            out.push(Pos::L3(i, j));
-        }
-    }
-    out
-}
-
-pub fn get(t: &Tree, p: Pos) -> &Node {
-    match p {
-        Pos::Root => &t.root,
-        Pos::L2(i) => &t.root.children()[i],
-        Pos::L3(i, j) => &t.root.children()[i].children()[j],
-    }
-}
-
-fn children_mut(n: &mut Node) -> Option<&mut Vec<Node>> {
-    match &mut n.kind {
-        NodeKind::Control { children, .. } => Some(children),
-        NodeKind::Leaf(_) => None,
-    }
-}
-
-/// The node at `p`, mutably; `None` if `p` is not in the tree.
-pub fn get_mut(t: &mut Tree, p: Pos) -> Option<&mut Node> {
-    match p {
-        Pos::Root => Some(&mut t.root),
-        Pos::L2(i) => children_mut(&mut t.root)?.get_mut(i),
-        Pos::L3(i, j) => children_mut(children_mut(&mut t.root)?.get_mut(i)?)?.get_mut(j),
-    }
-}
 
 /// Whether a value is of the parameter's type and inside its domain.
 pub fn value_in_domain(ty: ParamType, v: Value) -> bool {
