@@ -14,8 +14,8 @@
 
 use crate::grammar::{Grammar, SEP, TERM};
 use crate::segment::{
-    Segments, CHUNK, CONSUME, END, FIRST_PROD, HAS_LIT, K_SHIFT, OVER, POP, REST, RUN_SHIFT, SEP_A,
-    SEP_B,
+    Segments, ADV_SHIFT, CHUNK, END, FIRST_PROD, HAS_LIT, K_SHIFT, OVER, POP, REST, RUN_SHIFT,
+    SEP_A, SEP_B, UNITS_SHIFT,
 };
 use serde::Serialize;
 use std::hint::select_unpredictable;
@@ -180,7 +180,7 @@ impl Grammar {
         let n = genome.len();
         // Power-of-two tables indexed through masks: no bounds checks in the loop.
         let (segs, prods, runs) = (&f.segs[..], &f.prods[..], &f.runs[..]);
-        let (seg_mask, prod_mask, run_mask) = (segs.len() - 1, prods.len() - 1, runs.len() - 1);
+        let (seg_mask, run_mask) = (segs.len() - 1, runs.len() - 1);
         let stack_limit = stack.len().checked_sub(REST)?;
         let out_limit = out.len().checked_sub(CHUNK)?;
         // The end marker (segment 0) at the bottom; the current segment is held apart.
@@ -203,10 +203,13 @@ impl Grammar {
             out[pos..pos + CHUNK].copy_from_slice(&run.bytes);
             pos += run.len as usize;
             pending = (pend & !(w >> HAS_LIT)) & 1 | (w >> SEP_B & 1);
-            // The non-terminal ("none" reads no codon, has one choice and pops).
-            let consume = (w >> CONSUME & 1) as usize;
-            if used + consume > readable {
-                return Some((Err(Invalid::CodonsExhausted { used }), pos));
+            // The non-terminal ("none" reads no codon, has one choice and pops), after the
+            // codons of the unit rules inlined before it. The genome runs out only when
+            // every readable codon is used, so the count reported is `readable`.
+            let adv = (w >> ADV_SHIFT & 7) as usize;
+            if used + adv > readable {
+                let e = Invalid::CodonsExhausted { used: readable };
+                return Some((Err(e), pos));
             }
             counts += cur.inc;
             if counts & OVER != 0 {
@@ -217,15 +220,12 @@ impl Grammar {
                 };
                 return Some((Err(e), pos));
             }
-            let codon = if used < n {
-                genome[used]
-            } else {
-                genome[used % n]
-            };
-            used += consume;
+            let at = used + (w >> UNITS_SHIFT & 3) as usize;
+            let codon = if at < n { genome[at] } else { genome[at % n] };
+            used += adv;
             let k = (w >> K_SHIFT) & 0xffff;
             let choice = ((cur.m.wrapping_mul(codon as u64) as u128 * k as u128) >> 64) as usize;
-            let prod = &prods[((w & FIRST_PROD) as usize + choice) & prod_mask];
+            let prod = &prods[(w & FIRST_PROD) as usize + choice];
             // Push the production's other segments; then either go on with its first, or
             // ("none") pop. Both are computed and one is selected without a branch.
             stack[top..top + REST].copy_from_slice(&prod.rest);
@@ -593,6 +593,58 @@ mod reference {
         }
         // Every outcome is exercised.
         assert!(kinds.iter().all(|&k| k > 500), "{kinds:?}");
+    }
+
+    /// The segment tables' special cases against the reference on a small grammar: unit
+    /// rules inlined in a chain, at the start, with a terminal-only body and with a count
+    /// limit (not inlined), optional parts, atomic rules, short genomes and wrapping.
+    #[test]
+    fn segment_tables_agree_with_the_reference_on_unit_rules() {
+        let src = r#"
+            WHITESPACE = _{ " " }
+            s  = { SOI ~ u ~ ("," ~ v)? ~ w ~ x ~ EOI }
+            u  = { "u" ~ v2 }
+            v2 = { v }
+            v  = { "a" | "b" ~ t | t }
+            t  = @{ "t" ~ d? }
+            d  = { '0'..'3' }
+            w  = { e }
+            e  = { "end" }
+            x  = { "x" ~ "y" | e }
+        "#;
+        let limits = [
+            crate::grammar::CountLimit {
+                rule: "t",
+                max: 1,
+                what: "ts",
+            },
+            crate::grammar::CountLimit {
+                rule: "e",
+                max: 1,
+                what: "ends",
+            },
+        ];
+        let g = Grammar::compile(src, "s", &limits).unwrap();
+        assert!(g.segments.is_some());
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut s = Scratch::default();
+        let mut kinds = [0usize; 3];
+        for i in 0..20_000 {
+            let len = rng.random_range(0..14);
+            let genome: Vec<u32> = (0..len).map(|_| rng.random_range(0..=1000)).collect();
+            let limits = MapLimits {
+                max_wraps: i % 3,
+                ..MapLimits::default()
+            };
+            let want = reference_map(&g, &genome, limits);
+            kinds[match &want {
+                Ok(_) => 0,
+                Err(Invalid::CodonsExhausted { .. }) => 1,
+                _ => 2,
+            }] += 1;
+            assert_eq!(outcome(&g, &genome, limits, &mut s), want, "{genome:?}");
+        }
+        assert!(kinds.iter().all(|&k| k > 1000), "{kinds:?}");
     }
 
     /// FNV-1a, 64 bits: a hash that no Rust release can change.

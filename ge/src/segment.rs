@@ -39,6 +39,10 @@ pub(crate) const CONSUME: u32 = 51;
 pub(crate) const POP: u64 = 1 << 52;
 /// The stack's bottom: the derivation is complete.
 pub(crate) const END: u64 = 1 << 53;
+/// Codons of inlined unit rules read before the non-terminal's own (two bits), and all
+/// codons the segment reads (three bits).
+pub(crate) const UNITS_SHIFT: u32 = 54;
+pub(crate) const ADV_SHIFT: u32 = 56;
 /// The count limits are counted in one word, a byte per limit: byte `i` starts at
 /// `127 - max` and a segment adds one to its rule's byte, so passing the limit sets the
 /// byte's top bit (limits up to 127; the word has room for [`MAX_LIMITS`]).
@@ -97,61 +101,181 @@ pub(crate) fn fastmod_constant(k: u32) -> u64 {
     (u64::MAX / k.max(1) as u64).wrapping_add(1)
 }
 
-/// Builder state: what has been seen of the segment being formed.
-#[derive(Default)]
-struct Open {
+/// A segment as built, before it is packed into a [`Seg`].
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Spec {
     sep_a: bool,
-    lit: Option<u32>,
+    lit: Option<String>,
     sep_b: bool,
+    nt: Option<u32>,
+    /// Codons read by inlined unit rules before `nt`'s own.
+    units: u32,
+}
+
+/// Most unit-rule codons one segment may carry (two bits).
+const MAX_UNITS: u32 = 3;
+
+impl Spec {
+    fn is_empty(&self) -> bool {
+        !self.sep_a && self.lit.is_none() && !self.sep_b && self.nt.is_none()
+    }
+
+    /// This segment with its non-terminal, a unit rule whose (inlined) production is
+    /// `body`, replaced by that production: the runs are joined as the derivation would
+    /// write them (`sep` between them when one is pending), the unit's codon is counted.
+    fn inline(&self, body: &[Spec], sep: &str) -> Option<Vec<Spec>> {
+        let head = body.first()?;
+        let units = self.units + 1 + head.units;
+        if units > MAX_UNITS {
+            return None;
+        }
+        let joined = match (&self.lit, &head.lit) {
+            (None, _) => Spec {
+                sep_a: self.sep_a || self.sep_b || head.sep_a,
+                lit: head.lit.clone(),
+                sep_b: head.sep_b,
+                nt: head.nt,
+                units,
+            },
+            (Some(a), None) => Spec {
+                sep_a: self.sep_a,
+                lit: Some(a.clone()),
+                sep_b: self.sep_b || head.sep_a || head.sep_b,
+                nt: head.nt,
+                units,
+            },
+            (Some(a), Some(b)) => Spec {
+                sep_a: self.sep_a,
+                lit: Some(if self.sep_b || head.sep_a {
+                    format!("{a}{sep}{b}")
+                } else {
+                    format!("{a}{b}")
+                }),
+                sep_b: head.sep_b,
+                nt: head.nt,
+                units,
+            },
+        };
+        let mut out = vec![joined];
+        out.extend(body[1..].iter().cloned());
+        Some(out)
+    }
 }
 
 impl Segments {
     /// Recompiles `g`, or `None` when it does not fit the fixed sizes (then the general
     /// loop maps it).
+    ///
+    /// A unit rule (one choice, no count limit) still reads a codon, but its expansion is
+    /// known: its production is inlined where it is used, and the segment reads the
+    /// codon without a step of its own (`cedrata → c_root`, `c_action → c_exploration`).
     pub(crate) fn build(g: &Grammar) -> Option<Segments> {
         let n_prods = g.prod_start.len() - 1;
-        // Terminal runs: 0 is empty, grammar terminal t is run t + 1.
+        // Each production as segments.
+        let mut specs: Vec<Vec<Spec>> = (0..n_prods).map(|p| cut(g, p)).collect();
+        // Inline unit rules, innermost first (a pass per nesting level; unit rules cannot
+        // form a cycle, which would derive forever and is refused by the grammar).
+        let unit_body = |nt: u32| -> Option<usize> {
+            let h = &g.hot[nt as usize];
+            (h.n_prods == 1 && h.counter == 0).then_some(h.first_prod as usize)
+        };
+        for _ in 0..MAX_UNITS {
+            let snapshot = specs.clone();
+            for prod in specs.iter_mut() {
+                let mut i = 0;
+                while i < prod.len() {
+                    let inlined = prod[i]
+                        .nt
+                        .and_then(unit_body)
+                        .and_then(|body| prod[i].inline(&snapshot[body], &g.sep));
+                    match inlined {
+                        Some(seq) if prod.len() - 1 + seq.len() <= REST + 1 => {
+                            let n = seq.len();
+                            prod.splice(i..=i, seq);
+                            i += n;
+                        }
+                        _ => i += 1,
+                    }
+                }
+            }
+            if specs == snapshot {
+                break;
+            }
+        }
+        let start = Spec {
+            nt: Some(g.start),
+            ..Spec::default()
+        };
+        let start = match unit_body(g.start) {
+            Some(body) => start.inline(&specs[body], &g.sep).filter(|v| v.len() == 1),
+            None => None,
+        }
+        .and_then(|mut v| v.pop())
+        .unwrap_or(start);
+
+        // Terminal runs: 0 is empty; each distinct text as written, then after `sep`.
         let empty = Run {
             bytes: [0; CHUNK],
             len: 0,
         };
         let mut runs = vec![empty; 2];
-        for &(a, b) in &g.terms {
-            let plain = &g.pool.as_bytes()[a as usize..b as usize];
-            let mut spaced = g.sep.as_bytes().to_vec();
-            spaced.extend_from_slice(plain);
-            for bytes in [plain, &spaced[..]] {
+        let mut run_ids: std::collections::HashMap<String, u64> = Default::default();
+        let mut run_of = |text: &str| -> Option<u64> {
+            if let Some(&id) = run_ids.get(text) {
+                return Some(id);
+            }
+            let id = runs.len() as u64;
+            for bytes in [text.to_string(), format!("{}{text}", g.sep)] {
                 if bytes.len() > CHUNK {
                     return None;
                 }
                 let mut run = empty;
-                run.bytes[..bytes.len()].copy_from_slice(bytes);
+                run.bytes[..bytes.len()].copy_from_slice(bytes.as_bytes());
                 run.len = bytes.len() as u64;
                 runs.push(run);
             }
-        }
-        if runs.len() > 1 << 16 || n_prods + 1 > 1 << 16 {
+            run_ids.insert(text.to_string(), id);
+            Some(id)
+        };
+        if n_prods + 1 > 1 << 16 {
             return None;
         }
         let empty_prod = n_prods as u64;
-        let nt_seg = |nt: u32, open: &Open| -> Option<Seg> {
-            let h = &g.hot[nt as usize];
-            if h.n_prods >= 1 << 16 {
-                return None;
-            }
-            Some(Seg {
-                m: h.fastmod,
-                w: flags(open) | h.first_prod as u64 | (h.n_prods as u64) << K_SHIFT | 1 << CONSUME,
-                inc: match h.counter {
-                    0 => 0,
-                    c => 1 << (8 * (c - 1)),
+        let mut pack = |sp: &Spec| -> Option<Seg> {
+            let run = match &sp.lit {
+                Some(t) => run_of(t)?,
+                None => 0,
+            };
+            let bits = run << RUN_SHIFT
+                | (sp.sep_a as u64) << SEP_A
+                | (sp.lit.is_some() as u64) << HAS_LIT
+                | (sp.sep_b as u64) << SEP_B
+                | (sp.units as u64) << UNITS_SHIFT;
+            Some(match sp.nt {
+                Some(nt) => {
+                    let h = &g.hot[nt as usize];
+                    if h.n_prods >= 1 << 16 {
+                        return None;
+                    }
+                    Seg {
+                        m: h.fastmod,
+                        w: bits
+                            | h.first_prod as u64
+                            | (h.n_prods as u64) << K_SHIFT
+                            | 1 << CONSUME
+                            | (sp.units as u64 + 1) << ADV_SHIFT,
+                        inc: match h.counter {
+                            0 => 0,
+                            c => 1 << (8 * (c - 1)),
+                        },
+                    }
+                }
+                None => Seg {
+                    m: 0,
+                    w: bits | empty_prod | 1 << K_SHIFT | POP | (sp.units as u64) << ADV_SHIFT,
+                    inc: 0,
                 },
             })
-        };
-        let pop_seg = |open: &Open| Seg {
-            m: 0,
-            w: flags(open) | empty_prod | 1 << K_SHIFT | POP,
-            inc: 0,
         };
         let end = Seg {
             m: 0,
@@ -160,46 +284,27 @@ impl Segments {
         };
         let mut segs = vec![end];
         let mut prods = Vec::with_capacity(n_prods + 1);
-        for p in 0..n_prods {
-            let mut own: Vec<Seg> = Vec::new();
-            let mut open = Open::default();
-            for &s in g.prod_syms(p).iter().rev() {
-                if s & SEP != 0 {
-                    if open.lit.is_none() {
-                        open.sep_a = true;
-                    } else {
-                        open.sep_b = true;
-                    }
-                } else if s & TERM != 0 {
-                    if open.lit.is_some() || open.sep_b {
-                        own.push(pop_seg(&open));
-                        open = Open::default();
-                    }
-                    open.lit = Some(s & !TERM);
-                } else {
-                    own.push(nt_seg(s, &open)?);
-                    open = Open::default();
-                }
-            }
-            if own.is_empty() || open.lit.is_some() || open.sep_a || open.sep_b {
-                own.push(pop_seg(&open));
-            }
+        for own in &specs {
             if own.len() - 1 > REST {
                 return None;
             }
             let mut rest = [0u16; REST];
-            for (slot, seg) in rest.iter_mut().zip(own[1..].iter().rev()) {
+            for (slot, sp) in rest.iter_mut().zip(own[1..].iter().rev()) {
                 if segs.len() >= 1 << 16 {
                     return None;
                 }
                 *slot = segs.len() as u16;
-                segs.push(*seg);
+                segs.push(pack(sp)?);
             }
             prods.push(Prod {
-                first: own[0],
+                first: pack(&own[0])?,
                 rest,
                 n_rest: own.len() as u64 - 1,
             });
+        }
+        let start = pack(&start)?;
+        if runs.len() > 1 << 16 {
+            return None;
         }
         let empty_prod_rec = Prod {
             first: end,
@@ -217,24 +322,44 @@ impl Segments {
         Some(Segments {
             segs: pad(segs, end),
             prods: pad(prods, empty_prod_rec),
-            start: nt_seg(g.start, &Open::default())?,
+            start,
             runs: pad(runs, empty),
             counts0,
         })
     }
 }
 
+/// Production `p` cut into segments: each ends at a non-terminal, the last may have
+/// none; an empty production is one empty segment.
+fn cut(g: &Grammar, p: usize) -> Vec<Spec> {
+    let mut own: Vec<Spec> = Vec::new();
+    let mut open = Spec::default();
+    for &s in g.prod_syms(p).iter().rev() {
+        if s & SEP != 0 {
+            if open.lit.is_none() {
+                open.sep_a = true;
+            } else {
+                open.sep_b = true;
+            }
+        } else if s & TERM != 0 {
+            if open.lit.is_some() || open.sep_b {
+                own.push(std::mem::take(&mut open));
+            }
+            let (a, b) = g.terms[(s & !TERM) as usize];
+            open.lit = Some(g.pool[a as usize..b as usize].to_string());
+        } else {
+            open.nt = Some(s);
+            own.push(std::mem::take(&mut open));
+        }
+    }
+    if own.is_empty() || !open.is_empty() {
+        own.push(open);
+    }
+    own
+}
+
 /// `v` padded to a power-of-two length with copies of `fill`.
 fn pad<T: Copy>(mut v: Vec<T>, fill: T) -> Box<[T]> {
     v.resize(v.len().next_power_of_two(), fill);
     v.into_boxed_slice()
-}
-
-/// The separator and terminal-run bits of a segment.
-fn flags(open: &Open) -> u64 {
-    let run = open.lit.map_or(0, |t| 2 * (t as u64 + 1));
-    run << RUN_SHIFT
-        | (open.sep_a as u64) << SEP_A
-        | (open.lit.is_some() as u64) << HAS_LIT
-        | (open.sep_b as u64) << SEP_B
 }
