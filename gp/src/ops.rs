@@ -23,22 +23,31 @@ use rand::Rng;
 /// is not a crossover point: swapping roots swaps whole trees.
 pub fn crossover<R: Rng>(rng: &mut R, a: &mut Genome, b: &mut Genome) -> bool {
     let (pa, pb) = (Points::of(a), Points::of(b));
+    let mb = Masks::of(&pb, b.len());
     let mut pairs = [(0u8, 0u8); MAX_NODES * MAX_NODES];
     let mut n = 0;
+    let at = |x: u8| (x as usize).min(MAX_NODES);
     for i in 1..a.len() {
-        for j in 1..b.len() {
-            // Each tree keeps at most 4 actions and 4 conditions after the swap: what
-            // comes in fits the room the tree has once what goes out is gone.
-            let fits = pb.actions[j] <= pa.action_room[i]
-                && pb.conditions[j] <= pa.condition_room[i]
-                && pa.actions[i] <= pb.action_room[j]
-                && pa.conditions[i] <= pb.condition_room[j];
-            let placeable = (!pa.control[i] || pb.level2[j]) && (!pb.control[j] || pa.level2[i]);
-            if fits
-                && placeable
-                && (pa.len[i] != pb.len[j]
-                    || a.genes()[i].op != b.genes()[j].op
-                    || pa.slice(a, i) != pb.slice(b, j))
+        // The nodes of b that can trade places with node i of a, as a bit set: each tree
+        // keeps at most 4 actions and 4 conditions after the swap (what comes in fits the
+        // room the tree has once what goes out is gone), and a control node moves only
+        // into a level-2 place.
+        let mut ok = mb.actions_at_most[at(pa.action_room[i])]
+            & mb.conditions_at_most[at(pa.condition_room[i])]
+            & mb.action_room_at_least[at(pa.actions[i])]
+            & mb.condition_room_at_least[at(pa.conditions[i])];
+        if pa.control[i] {
+            ok &= mb.level2;
+        }
+        if !pa.level2[i] {
+            ok &= mb.leaf;
+        }
+        while ok != 0 {
+            let j = ok.trailing_zeros() as usize;
+            ok &= ok - 1;
+            if pa.len[i] != pb.len[j]
+                || a.genes()[i].op != b.genes()[j].op
+                || pa.slice(a, i) != pb.slice(b, j)
             {
                 pairs[n] = (i as u8, j as u8);
                 n += 1;
@@ -72,10 +81,59 @@ struct Points {
     level2: [bool; MAX_NODES],
 }
 
+/// Bit sets over the non-root nodes of a genome, for crossover's pair test.
+struct Masks {
+    /// `[v]`: the nodes whose subtree has at most `v` actions (conditions).
+    actions_at_most: [u16; MAX_NODES + 1],
+    conditions_at_most: [u16; MAX_NODES + 1],
+    /// `[v]`: the nodes whose place leaves room for at least `v` actions (conditions).
+    action_room_at_least: [u16; MAX_NODES + 1],
+    condition_room_at_least: [u16; MAX_NODES + 1],
+    /// Level-2 nodes, and leaves.
+    level2: u16,
+    leaf: u16,
+}
+
+impl Masks {
+    fn of(p: &Points, len: usize) -> Masks {
+        let at = |x: u8| (x as usize).min(MAX_NODES);
+        let mut m = Masks {
+            actions_at_most: [0; MAX_NODES + 1],
+            conditions_at_most: [0; MAX_NODES + 1],
+            action_room_at_least: [0; MAX_NODES + 1],
+            condition_room_at_least: [0; MAX_NODES + 1],
+            level2: 0,
+            leaf: 0,
+        };
+        for j in 1..len.min(MAX_NODES) {
+            let bit = 1u16 << j;
+            m.actions_at_most[at(p.actions[j])] |= bit;
+            m.conditions_at_most[at(p.conditions[j])] |= bit;
+            m.action_room_at_least[at(p.action_room[j])] |= bit;
+            m.condition_room_at_least[at(p.condition_room[j])] |= bit;
+            if p.level2[j] {
+                m.level2 |= bit;
+            }
+            if !p.control[j] {
+                m.leaf |= bit;
+            }
+        }
+        // From "exactly v" to "at most v" and "at least v".
+        for v in 1..=MAX_NODES {
+            m.actions_at_most[v] |= m.actions_at_most[v - 1];
+            m.conditions_at_most[v] |= m.conditions_at_most[v - 1];
+        }
+        for v in (0..MAX_NODES).rev() {
+            m.action_room_at_least[v] |= m.action_room_at_least[v + 1];
+            m.condition_room_at_least[v] |= m.condition_room_at_least[v + 1];
+        }
+        m
+    }
+}
+
 impl Points {
     /// One pass from the last gene back: a node's children are complete subtrees by then.
     fn of(t: &Genome) -> Points {
-        let levels = t.levels();
         let mut p = Points {
             len: [0; MAX_NODES],
             actions: [0; MAX_NODES],
@@ -112,9 +170,17 @@ impl Points {
             p.actions[i] = act;
             p.conditions[i] = cond;
             p.control[i] = g.is_control();
-            p.level2[i] = levels[i] == 2;
             stack[top] = i as u8;
             top += 1;
+        }
+        // The root's children, each after the previous one's subtree.
+        let mut k = 1;
+        for _ in 0..t.genes().first().map_or(0, |r| r.arity) {
+            match p.level2.get_mut(k) {
+                Some(l2) if k < t.len() => *l2 = true,
+                _ => break,
+            }
+            k += p.len[k] as usize;
         }
         let (ta, tc) = (p.actions[0] as usize, p.conditions[0] as usize);
         for i in 0..t.len() {
