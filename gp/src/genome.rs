@@ -34,7 +34,7 @@ pub enum Op {
 }
 
 /// One node of a genome.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Gene {
     pub op: Op,
     /// Children that follow in prefix order (0 for a leaf).
@@ -42,6 +42,16 @@ pub struct Gene {
     /// Parameters in `args[..nargs]` (a leaf's, in catalogue order).
     pub nargs: u8,
     pub args: [Value; MAX_PARAMS],
+}
+
+impl PartialEq for Gene {
+    /// Same node, same parameters (`Tree::same` of one node); the padding is not compared.
+    fn eq(&self, other: &Gene) -> bool {
+        self.op == other.op
+            && self.arity == other.arity
+            && self.nargs == other.nargs
+            && self.params() == other.params()
+    }
 }
 
 impl Gene {
