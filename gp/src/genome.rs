@@ -10,9 +10,10 @@
 //! prints the same text as `bt_grammar::print_one_line` without building the tree.
 //!
 //! Invariants of a genome built by this crate: the genes are one tree in prefix order
-//! (every gene's `arity` children follow it), a leaf's parameters fill `args[..nargs]`
-//! and the rest is [`PAD`], so that `==` on genes is the structural equality of
-//! `Tree::same` (spans aside).
+//! (every gene's `arity` children follow it); a gene is 32 bytes, its parameters held as
+//! bits with their kind (int, real, signal), so that a `Value` comes back exactly and the
+//! unused slots are zero; `==` on genes is the structural equality of `Tree::same`
+//! (spans aside, reals compared as numbers).
 
 use crate::shape::{Counts, MAX_NODES};
 use bt_grammar::{
@@ -23,7 +24,7 @@ use std::fmt::Write;
 /// Most parameters of a Cedrata module (`grouping`: nmin, nmax, alpha).
 pub const MAX_PARAMS: usize = 3;
 
-/// The value in the unused parameter slots of a gene.
+/// The value of an unused parameter slot (what [`Gene::param`] gives past the end).
 pub const PAD: Value = Value::Int(0);
 
 /// What a node is: a control node of a kind, or a leaf of a module.
@@ -33,24 +34,56 @@ pub enum Op {
     Leaf(ModuleId),
 }
 
-/// One node of a genome.
+/// How a parameter's value is held in a gene: its bits, and its kind in `kinds`.
+const INT: u8 = 0;
+const REAL: u8 = 1;
+const SIGNAL: u8 = 2;
+/// The bits of `Signal::Any` (a `Signal::One(k)` is `k`).
+const ANY: u64 = u64::MAX;
+
+fn encode(v: Value) -> (u64, u8) {
+    match v {
+        Value::Int(i) => (i as u64, INT),
+        Value::Real(r) => (r.to_bits(), REAL),
+        Value::Signal(Signal::Any) => (ANY, SIGNAL),
+        Value::Signal(Signal::One(k)) => (k as u64, SIGNAL),
+    }
+}
+
+fn decode(bits: u64, kind: u8) -> Value {
+    match kind {
+        REAL => Value::Real(f64::from_bits(bits)),
+        SIGNAL if bits == ANY => Value::Signal(Signal::Any),
+        SIGNAL => Value::Signal(Signal::One(bits as u8)),
+        _ => Value::Int(bits as i64),
+    }
+}
+
+/// One node of a genome: 32 bytes, so that a whole genome is 13 × 32 bytes to copy.
 #[derive(Clone, Copy, Debug)]
 pub struct Gene {
     pub op: Op,
     /// Children that follow in prefix order (0 for a leaf).
     pub arity: u8,
-    /// Parameters in `args[..nargs]` (a leaf's, in catalogue order).
-    pub nargs: u8,
-    pub args: [Value; MAX_PARAMS],
+    /// Parameters held (a leaf's, in catalogue order).
+    nargs: u8,
+    /// Two bits per parameter: [`INT`], [`REAL`] or [`SIGNAL`]; 0 past `nargs`.
+    kinds: u8,
+    /// Each parameter's bits (see [`encode`]); 0 past `nargs`.
+    args: [u64; MAX_PARAMS],
 }
 
 impl PartialEq for Gene {
-    /// Same node, same parameters (`Tree::same` of one node); the padding is not compared.
+    /// Same node, same parameters (`Tree::same` of one node: reals compare as numbers).
     fn eq(&self, other: &Gene) -> bool {
         self.op == other.op
             && self.arity == other.arity
             && self.nargs == other.nargs
-            && self.params() == other.params()
+            && self.kinds == other.kinds
+            && (0..self.nargs()).all(|k| {
+                let (a, b) = (self.args[k], other.args[k]);
+                a == b || (self.kind(k) == REAL && f64::from_bits(a) == f64::from_bits(b))
+            })
     }
 }
 
@@ -61,20 +94,36 @@ impl Gene {
             op: Op::Control(kind),
             arity: arity as u8,
             nargs: 0,
-            args: [PAD; MAX_PARAMS],
+            kinds: 0,
+            args: [0; MAX_PARAMS],
         }
     }
     /// A leaf of `module` with its parameters `args[..module's parameter count]`.
     pub fn leaf(module: ModuleId, args: [Value; MAX_PARAMS]) -> Gene {
         let n = module.spec().params.len().min(MAX_PARAMS);
+        Gene::leaf_with(module, &args[..n])
+    }
+    /// A leaf of `module` holding `params` (at most [`MAX_PARAMS`]; more are dropped).
+    pub fn leaf_with(module: ModuleId, params: &[Value]) -> Gene {
         let mut g = Gene {
             op: Op::Leaf(module),
             arity: 0,
-            nargs: n as u8,
-            args: [PAD; MAX_PARAMS],
+            nargs: params.len().min(MAX_PARAMS) as u8,
+            kinds: 0,
+            args: [0; MAX_PARAMS],
         };
-        g.args[..n].copy_from_slice(&args[..n]);
+        for (k, v) in params.iter().enumerate().take(MAX_PARAMS) {
+            g.put(k, *v);
+        }
         g
+    }
+    fn put(&mut self, k: usize, v: Value) {
+        let (bits, kind) = encode(v);
+        self.args[k] = bits;
+        self.kinds = (self.kinds & !(3 << (2 * k))) | (kind << (2 * k));
+    }
+    fn kind(&self, k: usize) -> u8 {
+        (self.kinds >> (2 * k)) & 3
     }
     pub fn module(&self) -> Option<ModuleId> {
         match self.op {
@@ -85,9 +134,39 @@ impl Gene {
     pub fn is_control(&self) -> bool {
         matches!(self.op, Op::Control(_))
     }
-    /// The leaf's parameters (empty for a control node).
-    pub fn params(&self) -> &[Value] {
-        &self.args[..(self.nargs as usize).min(MAX_PARAMS)]
+    /// Number of parameters held (0 for a control node).
+    pub fn nargs(&self) -> usize {
+        (self.nargs as usize).min(MAX_PARAMS)
+    }
+    /// Parameter `k` ([`PAD`] past the end).
+    pub fn param(&self, k: usize) -> Value {
+        if k < self.nargs() {
+            decode(self.args[k], self.kind(k))
+        } else {
+            PAD
+        }
+    }
+    /// Sets parameter `k`; false (nothing changed) past the end.
+    pub fn set_param(&mut self, k: usize, v: Value) -> bool {
+        if k < self.nargs() {
+            self.put(k, v);
+            true
+        } else {
+            false
+        }
+    }
+    /// The parameters, in order.
+    pub fn params(&self) -> impl ExactSizeIterator<Item = Value> + '_ {
+        (0..self.nargs()).map(|k| self.param(k))
+    }
+    /// Drops the last parameter (for tests of short leaves).
+    #[cfg(test)]
+    fn drop_last_param(&mut self) {
+        if let Some(k) = self.nargs().checked_sub(1) {
+            self.args[k] = 0;
+            self.kinds &= !(3 << (2 * k));
+            self.nargs -= 1;
+        }
     }
 }
 
@@ -95,7 +174,8 @@ const FILLER: Gene = Gene {
     op: Op::Leaf(ModuleId::Stop),
     arity: 0,
     nargs: 0,
-    args: [PAD; MAX_PARAMS],
+    kinds: 0,
+    args: [0; MAX_PARAMS],
 };
 
 /// A tree (or a subtree being built) as genes in prefix order, inline.
@@ -288,14 +368,7 @@ impl Genome {
                     if l.args.len() > MAX_PARAMS {
                         return Err(format!("{} has {} arguments", l.module, l.args.len()));
                     }
-                    let mut g = Gene {
-                        op: Op::Leaf(l.module),
-                        arity: 0,
-                        nargs: l.args.len() as u8,
-                        args: [PAD; MAX_PARAMS],
-                    };
-                    g.args[..l.args.len()].copy_from_slice(&l.args);
-                    g
+                    Gene::leaf_with(l.module, &l.args)
                 }
             };
             if !out.push(g) {
@@ -339,18 +412,20 @@ impl Genome {
                 (Op::Leaf(m), NodeKind::Leaf(l)) => {
                     *i += 1;
                     l.module = m;
-                    let args = g.params();
-                    if l.args.len() == args.len() {
-                        l.args.copy_from_slice(args);
+                    let n = g.nargs();
+                    if l.args.len() == n {
+                        for (a, v) in l.args.iter_mut().zip(g.params()) {
+                            *a = v;
+                        }
                     } else {
                         l.args.clear();
-                        l.args.extend_from_slice(args);
+                        l.args.extend(g.params());
                     }
-                    if l.arg_spans.len() == args.len() {
+                    if l.arg_spans.len() == n {
                         l.arg_spans.fill(Span::NONE);
                     } else {
                         l.arg_spans.clear();
-                        l.arg_spans.resize(args.len(), Span::NONE);
+                        l.arg_spans.resize(n, Span::NONE);
                     }
                 }
                 _ => *n = build(genes, i),
@@ -411,10 +486,10 @@ impl Genome {
                 Op::Leaf(m) => {
                     let p = &pieces.leaf[m as usize];
                     match p.split_last() {
-                        Some((close, before)) if before.len() == g.params().len() => {
+                        Some((close, before)) if before.len() == g.nargs() => {
                             for (text, v) in before.iter().zip(g.params()) {
                                 buf.piece(text);
-                                buf.value(*v);
+                                buf.value(v);
                             }
                             buf.piece(close);
                         }
@@ -455,10 +530,10 @@ impl Genome {
                 Op::Leaf(m) => {
                     let p = &pieces[m as usize];
                     match p.split_last() {
-                        Some((close, before)) if before.len() == g.params().len() => {
+                        Some((close, before)) if before.len() == g.nargs() => {
                             for (text, v) in before.iter().zip(g.params()) {
                                 out.push_str(text);
-                                write_value(out, *v);
+                                write_value(out, v);
                             }
                             out.push_str(close);
                         }
@@ -475,7 +550,7 @@ impl Genome {
                                 }
                                 out.push_str(p.name);
                                 out.push_str(" = ");
-                                write_value(out, *v);
+                                write_value(out, v);
                             }
                             out.push(')');
                         }
@@ -496,7 +571,9 @@ impl Genome {
         s
     }
 
-    /// FNV-1a over the genes' structure and values; equal genomes hash equal.
+    /// FNV-1a over the genes' structure and parameter bits; equal genomes hash equal
+    /// (but for `0.0` and `-0.0`, which compare equal: then the genomes are taken as
+    /// different, as the tree hash did).
     pub fn hash64(&self) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut mix = |x: u64| h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
@@ -507,14 +584,9 @@ impl Genome {
                     mix(g.arity as u64);
                 }
                 Op::Leaf(m) => {
-                    mix(0x200 + m as u64);
-                    for v in g.params() {
-                        mix(match *v {
-                            Value::Int(i) => i as u64,
-                            Value::Real(r) => r.to_bits(),
-                            Value::Signal(Signal::Any) => 0x300,
-                            Value::Signal(Signal::One(k)) => 0x300 + k as u64,
-                        });
+                    mix(0x200 + m as u64 + ((g.kinds as u64) << 8));
+                    for &bits in &g.args[..g.nargs()] {
+                        mix(bits);
                     }
                 }
             }
@@ -536,15 +608,14 @@ impl Genome {
             ));
         }
         for g in self.genes() {
-            let pad_ok = g.args[(g.nargs as usize).min(MAX_PARAMS)..]
-                .iter()
-                .all(|v| *v == PAD && matches!(v, Value::Int(_)));
+            let n = g.nargs();
+            let pad_ok = g.args[n..].iter().all(|&b| b == 0) && (g.kinds >> (2 * n)) == 0;
             match g.op {
                 Op::Control(_) if g.nargs != 0 || !pad_ok => {
                     return Err("a control gene has parameters".into())
                 }
                 Op::Leaf(m) if g.arity != 0 => return Err(format!("leaf {m} has children")),
-                Op::Leaf(m) if !pad_ok => return Err(format!("leaf {m}: padding not PAD")),
+                Op::Leaf(m) if !pad_ok => return Err(format!("leaf {m}: unused slots not empty")),
                 _ => {}
             }
         }
@@ -564,7 +635,7 @@ fn build(genes: &[Gene], i: &mut usize) -> Node {
             let children = (0..g.arity).map(|_| build(genes, i)).collect();
             Node::control(kind, children)
         }
-        Op::Leaf(m) => Node::leaf(Leaf::new(m, g.params().to_vec())),
+        Op::Leaf(m) => Node::leaf(Leaf::new(m, g.params().collect())),
     }
 }
 
@@ -845,7 +916,7 @@ mod tests {
             // a leaf short of parameters prints as the grammar prints it
             let mut short = g;
             if let Some(x) = short.gene_mut(0) {
-                x.nargs = x.nargs.saturating_sub(1);
+                x.drop_last_param();
             }
             let t = short.to_tree();
             assert_eq!(short.one_line(), bt_grammar::print_one_line(&t));
@@ -936,13 +1007,32 @@ mod tests {
     }
 
     #[test]
+    fn genes_are_small_and_compare_as_the_tree_does() {
+        assert_eq!(std::mem::size_of::<Gene>(), 32);
+        let neg = Genome::from_tree(&parse("sequence { fixed_probability(beta = -0.0) }")).unwrap();
+        let pos = Genome::from_tree(&parse("sequence { fixed_probability(beta = 0.0) }")).unwrap();
+        assert!(neg.to_tree().same(&pos.to_tree()));
+        assert_eq!(neg, pos, "0.0 == -0.0, as in Tree::same");
+        assert_eq!(
+            neg.one_line(),
+            "sequence { fixed_probability(beta = -0.0) }"
+        );
+        let any = Genome::from_tree(&parse("sequence { meeting(s = any) }")).unwrap();
+        let one = Genome::from_tree(&parse("sequence { meeting(s = 1) }")).unwrap();
+        assert_ne!(any, one);
+        assert_eq!(any.genes()[1].param(0), Value::Signal(Signal::Any));
+        assert_eq!(one.genes()[1].param(0), Value::Signal(Signal::One(1)));
+        assert_eq!(any.genes()[1].param(7), PAD);
+    }
+
+    #[test]
     fn invalid_layouts_are_reported() {
         let t = parse("sequence { stop black_floor }");
         let mut g = Genome::from_tree(&t).unwrap();
         g.gene_mut(0).unwrap().arity = 3;
         assert!(g.validate().is_err());
         let mut g = Genome::from_tree(&t).unwrap();
-        g.gene_mut(1).unwrap().args[0] = Value::Int(1);
+        g.gene_mut(1).unwrap().args[0] = 1;
         assert!(g.validate().is_err());
     }
 }

@@ -303,8 +303,8 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
             for (i, p) in m.spec().params.iter().enumerate() {
                 if let Some(j) = old_spec.param_index(p.name) {
                     if old_spec.params[j].ty == p.ty {
-                        if let Some(&v) = old.params().get(j) {
-                            args[i] = v;
+                        if j < old.nargs() {
+                            args[i] = old.param(j);
                         }
                     }
                 }
@@ -324,7 +324,7 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
 /// drawn uniformly among all the tree's parameters, gets a new value from its domain,
 /// different from the old one when the domain allows it; `nmin` stays at most `nmax`.
 pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
-    let total: usize = t.genes().iter().map(|g| g.params().len()).sum();
+    let total: usize = t.genes().iter().map(|g| g.nargs()).sum();
     if total == 0 {
         return false;
     }
@@ -332,7 +332,7 @@ pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
     let mut r = rng.random_range(0..total);
     let mut chosen = None;
     for (i, g) in t.genes().iter().enumerate() {
-        let a = g.params().len();
+        let a = g.nargs();
         if r < a {
             chosen = Some((i, r));
             break;
@@ -356,7 +356,7 @@ pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
     // Narrow nmin's domain to ..=nmax and nmax's to nmin..=, so the pair stays ordered.
     if let Some((a, b)) = nmin_nmax(module) {
         if let (Value::Int(lo), Value::Int(hi), bt_grammar::ParamType::Int { min, max }) =
-            (leaf.args[a], leaf.args[b], ty)
+            (leaf.param(a), leaf.param(b), ty)
         {
             if k == a {
                 ty = bt_grammar::ParamType::Int { min, max: hi };
@@ -365,12 +365,11 @@ pub fn ephemeral<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
             }
         }
     }
-    let old = leaf.args[k];
+    let old = leaf.param(k);
     for _ in 0..16 {
         let v = random_value(rng, ty);
         if v != old {
-            leaf.args[k] = v;
-            return true;
+            return leaf.set_param(k, v);
         }
     }
     false
@@ -557,9 +556,8 @@ mod tests {
             genome("sequence { selector { black_floor(beta = 0.5) stop } exploration(tau = 5) }");
         let (mut shrunk, mut param) = (0, 0);
         let n = 20_000;
-        let vals = |t: &Genome| -> Vec<Value> {
-            t.genes().iter().flat_map(|g| g.params().to_vec()).collect()
-        };
+        let vals =
+            |t: &Genome| -> Vec<Value> { t.genes().iter().flat_map(|g| g.params()).collect() };
         for _ in 0..n {
             let mut t = t0;
             mutate(&mut rng, &mut t, rates, SHAPE);
