@@ -112,7 +112,7 @@ pub struct Grammar {
     pub(crate) pool: String,
     /// Terminal `t` as written (index `2t`) and with the separator before it (`2t + 1`).
     pub(crate) term_long: Vec<Box<[u8]>>,
-    /// The tables of the branch-free loop, when the grammar fits them.
+    /// The tables of the segment loop, when the grammar fits them.
     pub(crate) segments: Option<crate::segment::Segments>,
     pub(crate) sep: String,
     pub(crate) start: u32,

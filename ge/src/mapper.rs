@@ -8,17 +8,16 @@
 //! over-full tree is reported at once instead of being derived to the end.
 //!
 //! Two loops implement this. For a non-recursive grammar whose depth fits the limit
-//! (bt.pest's `cedrata`), the branch-free loop over the segment tables of `segment.rs`;
+//! (bt.pest's `cedrata`), a loop over the segment tables of `segment.rs`;
 //! otherwise a plain symbol-by-symbol loop that tracks depth. The tests hold both to a
 //! reference mapper written from the definition above.
 
 use crate::grammar::{Grammar, SEP, TERM};
 use crate::segment::{
-    Segments, ADV_SHIFT, CHUNK, END, FIRST_PROD, HAS_LIT, K_SHIFT, OVER, POP, REST, RUN_SHIFT,
-    SEP_A, SEP_B, UNITS_SHIFT,
+    Run, Segments, ADV_SHIFT, CHUNK, END, FIRST_PROD, FLAT, HAS_LIT, K_SHIFT, OVER, POP, REST,
+    RUN_SHIFT, SEP_A, SEP_B, UNITS_SHIFT,
 };
 use serde::Serialize;
-use std::hint::select_unpredictable;
 
 /// Most count limits a grammar may carry.
 pub const MAX_LIMITS: usize = 4;
@@ -99,7 +98,7 @@ impl Grammar {
         scratch: &mut Scratch,
     ) -> Result<Mapped, Invalid> {
         // A non-recursive grammar whose deepest derivation fits the limit (bt.pest's
-        // `cedrata`) needs no depth bookkeeping: take the branch-free loop.
+        // `cedrata`) needs no depth bookkeeping: take the segment loop.
         match (self.max_derivation_depth, &self.segments) {
             (Some(d), Some(f)) if d as usize <= limits.max_depth => {
                 self.map_segments(f, genome, limits, scratch, d as usize)
@@ -108,7 +107,7 @@ impl Grammar {
         }
     }
 
-    /// The branch-free loop over [`Segments`] (see `segment.rs`); `depth` is reported as
+    /// The loop over [`Segments`] (see `segment.rs`); `depth` is reported as
     /// the grammar's bound, which the caller has checked against the limit.
     fn map_segments(
         &self,
@@ -178,11 +177,11 @@ impl Grammar {
         out: &mut [u8],
     ) -> Option<(Result<usize, Invalid>, usize)> {
         let n = genome.len();
-        // Power-of-two tables indexed through masks: no bounds checks in the loop.
+        // Power-of-two tables indexed through masks: fewer bounds checks in the loop.
         let (segs, prods, runs) = (&f.segs[..], &f.prods[..], &f.runs[..]);
-        let (seg_mask, run_mask) = (segs.len() - 1, runs.len() - 1);
+        let seg_mask = segs.len() - 1;
         let stack_limit = stack.len().checked_sub(REST)?;
-        let out_limit = out.len().checked_sub(CHUNK)?;
+        let out_limit = out.len().checked_sub(2 * CHUNK)?;
         // The end marker (segment 0) at the bottom; the current segment is held apart.
         *stack.first_mut()? = 0;
         let mut top = 1usize;
@@ -193,23 +192,22 @@ impl Grammar {
             if w & END != 0 {
                 return Some((Ok(used), pos));
             }
-            // The terminal run, after a separator if one is pending and text was written.
             if pos > out_limit || top > stack_limit {
                 return None;
             }
-            let pend = pending | (w >> SEP_A & 1);
-            let r = ((w >> RUN_SHIFT) & 0xffff) as usize + (pend & (pos != 0) as u64) as usize;
-            let run = &runs[r & run_mask];
-            out[pos..pos + CHUNK].copy_from_slice(&run.bytes);
-            pos += run.len as usize;
-            pending = (pend & !(w >> HAS_LIT)) & 1 | (w >> SEP_B & 1);
-            // The non-terminal ("none" reads no codon, has one choice and pops), after the
-            // codons of the unit rules inlined before it. The genome runs out only when
-            // every readable codon is used, so the count reported is `readable`.
+            write_run(runs, out, &mut pos, &mut pending, w);
+            // The codons of the unit rules inlined here and of the non-terminal. The genome
+            // runs out only when every readable codon is used: the count is `readable`.
             let adv = (w >> ADV_SHIFT & 7) as usize;
             if used + adv > readable {
                 let e = Invalid::CodonsExhausted { used: readable };
                 return Some((Err(e), pos));
+            }
+            if w & POP != 0 {
+                used += adv;
+                top -= 1;
+                cur = segs[stack[top] as usize & seg_mask];
+                continue;
             }
             counts += cur.inc;
             if counts & OVER != 0 {
@@ -226,14 +224,17 @@ impl Grammar {
             let k = (w >> K_SHIFT) & 0xffff;
             let choice = ((cur.m.wrapping_mul(codon as u64) as u128 * k as u128) >> 64) as usize;
             let prod = &prods[(w & FIRST_PROD) as usize + choice];
-            // Push the production's other segments; then either go on with its first, or
-            // ("none") pop. Both are computed and one is selected without a branch.
-            stack[top..top + REST].copy_from_slice(&prod.rest);
-            let pop = w & POP != 0;
-            let below = top - 1;
-            let popped = &segs[stack[below] as usize & seg_mask];
-            top = select_unpredictable(pop, below, top + prod.n_rest as usize);
-            cur = *select_unpredictable(pop, popped, &prod.first);
+            if w & FLAT != 0 {
+                // Every choice is one terminal run: write it now and pop.
+                write_run(runs, out, &mut pos, &mut pending, prod.first.w);
+                top -= 1;
+                cur = segs[stack[top] as usize & seg_mask];
+            } else {
+                // Push the production's other segments, go on with its first.
+                stack[top..top + REST].copy_from_slice(&prod.rest);
+                top += prod.n_rest as usize;
+                cur = prod.first;
+            }
         }
     }
 
@@ -308,6 +309,19 @@ impl Grammar {
             depth: deepest as usize,
         })
     }
+}
+
+/// Writes the terminal run of segment bits `w` at `pos` (after the separator when one is
+/// pending and text was written) and updates the pending separator. The caller has left
+/// [`CHUNK`] bytes of room.
+#[inline(always)]
+fn write_run(runs: &[Run], out: &mut [u8], pos: &mut usize, pending: &mut u64, w: u64) {
+    let pend = *pending | (w >> SEP_A & 1);
+    let r = ((w >> RUN_SHIFT) & 0xffff) as usize + (pend & (*pos != 0) as u64) as usize;
+    let run = &runs[r & (runs.len() - 1)];
+    out[*pos..*pos + CHUNK].copy_from_slice(&run.bytes);
+    *pos += run.len as usize;
+    *pending = (pend & !(w >> HAS_LIT)) & 1 | (w >> SEP_B & 1);
 }
 
 #[cfg(test)]
@@ -655,7 +669,7 @@ mod reference {
         }
     }
 
-    /// The outputs of the mapper as it was before the branch-free loop (commit 82b5896),
+    /// The outputs of the mapper as it was before the segment loop (commit 82b5896),
     /// recorded over the same 100 000 cases: lines `ok USED TEXT` / `invalid REASON`.
     /// They depend on bt.pest too, so they are only compared while bt.pest is the one
     /// they were recorded with (its hash below); the reference test above always runs.

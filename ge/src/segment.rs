@@ -1,19 +1,21 @@
-//! The grammar recompiled for the branch-free mapping loop.
+//! The grammar recompiled for the segment mapping loop.
 //!
-//! Random genomes make the symbol sequence of a derivation random, so a loop that pops one
-//! symbol at a time and branches on its kind (terminal, separator, non-terminal)
-//! mispredicts a branch for most symbols, and that, not the arithmetic, bounded the old
-//! mapper. Here a production is cut into *segments*: a terminal run (perhaps empty, with
-//! the separators around it as flags), then one non-terminal (or none, which pops). Every
-//! step of the loop does the same work, a fixed-size copy of the terminal, `codon mod k`
-//! and a fixed-size copy of the production's remaining segments, and chooses between
-//! "continue with the production's first segment" and "pop" by a conditional move. The
-//! only branches left are the rare ones: codons exhausted, a count limit passed, the end.
+//! The symbol-by-symbol loop pops every terminal, separator and non-terminal through the
+//! stack and branches on its kind. Here a production is cut into *segments*: a terminal
+//! run (perhaps empty, with the separators around it as flags), then one non-terminal or
+//! none. A step writes the run with a fixed-size copy and expands the non-terminal: `codon
+//! mod k`, then either push the production's other segments and go on with its first
+//! (held apart from the stack, so the next step does not wait for a store and a load), or,
+//! when every choice of the rule is a terminal run (`digit`, `c_control`), write that run
+//! too and pop. A segment without a non-terminal writes its run and pops. Those branches
+//! follow the grammar's shape, which the branch predictor learns; choosing between pop
+//! and push with conditional moves instead measured slower, as the dependency chain then
+//! waits for both sides.
 //!
 //! A segment carries what its non-terminal's expansion needs (first production, `k`, the
-//! fast-modulo constant, the count limit), so the loop never looks a rule up; a production
-//! stores its first segment inline, so the next step never waits for a stack round trip.
-//! Grammars that do not fit the fixed sizes below keep the general loop.
+//! fast-modulo constant, the count limit), so the loop never looks a rule up. Unit rules
+//! are inlined (see [`Segments::build`]). Grammars that do not fit the fixed sizes below
+//! keep the general loop.
 
 use crate::grammar::{Grammar, SEP, TERM};
 use crate::mapper::MAX_LIMITS;
@@ -43,6 +45,9 @@ pub(crate) const END: u64 = 1 << 53;
 /// codons the segment reads (three bits).
 pub(crate) const UNITS_SHIFT: u32 = 54;
 pub(crate) const ADV_SHIFT: u32 = 56;
+/// Every choice of the non-terminal is one terminal run (`digit`, `c_control`): the step
+/// that chooses writes it and pops.
+pub(crate) const FLAT: u64 = 1 << 59;
 /// The count limits are counted in one word, a byte per limit: byte `i` starts at
 /// `127 - max` and a segment adds one to its rule's byte, so passing the limit sets the
 /// byte's top bit (limits up to 127; the word has room for [`MAX_LIMITS`]).
@@ -80,7 +85,7 @@ pub(crate) struct Run {
     pub len: u64,
 }
 
-/// The tables of the branch-free loop.
+/// The tables of the segment loop.
 #[derive(Clone, Debug)]
 pub(crate) struct Segments {
     /// Segments by id; id 0 is the end marker kept at the bottom of the stack.
@@ -263,7 +268,12 @@ impl Segments {
                             | h.first_prod as u64
                             | (h.n_prods as u64) << K_SHIFT
                             | 1 << CONSUME
-                            | (sp.units as u64 + 1) << ADV_SHIFT,
+                            | (sp.units as u64 + 1) << ADV_SHIFT
+                            | if (0..h.n_prods).all(|c| flat(&specs[(h.first_prod + c) as usize])) {
+                                FLAT
+                            } else {
+                                0
+                            },
                         inc: match h.counter {
                             0 => 0,
                             c => 1 << (8 * (c - 1)),
@@ -327,6 +337,11 @@ impl Segments {
             counts0,
         })
     }
+}
+
+/// A production that is one terminal run (no non-terminal, no unit-rule codon).
+fn flat(own: &[Spec]) -> bool {
+    matches!(own, [only] if only.nt.is_none() && only.units == 0)
 }
 
 /// Production `p` cut into segments: each ends at a non-terminal, the last may have
