@@ -302,10 +302,8 @@ pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
             let old_spec = current.spec();
             for (i, p) in m.spec().params.iter().enumerate() {
                 if let Some(j) = old_spec.param_index(p.name) {
-                    if old_spec.params[j].ty == p.ty {
-                        if j < old.nargs() {
-                            args[i] = old.param(j);
-                        }
+                    if old_spec.params[j].ty == p.ty && j < old.nargs() {
+                        args[i] = old.param(j);
                     }
                 }
             }
