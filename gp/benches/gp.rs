@@ -2,12 +2,28 @@
 //! (reference/ge-gp-spec.md §4): `cargo bench -p bt-gp`.
 //!
 //! - 100 000 applications of each operator on a drifting population, every result checked
-//!   with `shape::validate` and with the real parser + checker on its printed text;
+//!   with `Genome::validate` (layout, then `shape::validate`) and with the real parser +
+//!   checker on its printed text, whose one-line form must be the genome's;
 //! - operator rates (DEAP on initial trees: cxOnePoint 104 185 pairs/s, mutUniform
 //!   80 516, mutNodeReplacement 405 423, mutEphemeral 480 234, mutShrink 235 775,
 //!   genHalfAndHalf 51 888);
 //! - whole generations, Cedrata-GP settings, population 25, 2000 generations, trivial
-//!   fitness = length of the printed tree (DEAP: 14 726 offspring/s).
+//!   fitness = length of the printed tree (DEAP: 14 726 offspring/s), printed by the
+//!   genome's printer or by the grammar's, and the node count.
+//!
+//! `GP_BENCH_GEN_ONLY=1` runs only the generations, `GP_BENCH_FIT=<end of a fitness name>`
+//! only that fitness. Rates are per second of the bench thread's on-CPU time; for a figure
+//! that does not move with the load, count instructions:
+//! `GP_BENCH_GEN_ONLY=1 GP_BENCH_FIT="text length" valgrind --tool=callgrind <bench binary>`
+//! and divide by the 3 × 2000 × 22 offspring.
+//!
+//! Figures (2 shared cores, load 3–4; 10 interleaved invocations, median [range]):
+//! - text length, genome printer: 930k [917k–1.00M] offspring/s, ×63; 11.9k instructions
+//!   per offspring (callgrind). With `Tree` individuals and the grammar's printer (before
+//!   the genome): 251k [221k–257k], ×17; 47.1k instructions.
+//! - text length, grammar printer: 375k [355k–382k], ×25; 34.3k instructions (the
+//!   grammar's printer allocates per leaf and per value).
+//! - node count: 1.22M [0.92M–1.24M], ×83; 7.1k instructions (before: 524k, 18.5k).
 
 use bt_eval::FnEvaluator;
 use bt_gp::gen::half_and_half;
