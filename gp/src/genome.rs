@@ -477,28 +477,29 @@ impl Genome {
             }
             match g.op {
                 Op::Control(kind) => {
-                    buf.piece(&pieces.control[kind as usize]);
+                    let Some(open_text) = pieces.control.get(kind as usize) else {
+                        buf.full = true;
+                        return;
+                    };
+                    buf.piece(open_text);
                     if let Some(slot) = open.get_mut(depth) {
                         *slot = g.arity;
                         depth += 1;
                     }
                 }
-                Op::Leaf(m) => {
-                    let p = &pieces.leaf[m as usize];
-                    match p.split_last() {
-                        Some((close, before)) if before.len() == g.nargs() => {
-                            for (text, v) in before.iter().zip(g.params()) {
-                                buf.piece(text);
-                                buf.value(v);
-                            }
-                            buf.piece(close);
+                Op::Leaf(m) => match pieces.leaf.get(m as usize).and_then(|p| p.split_last()) {
+                    Some((close, before)) if before.len() == g.nargs() => {
+                        for (text, v) in before.iter().zip(g.params()) {
+                            buf.piece(text);
+                            buf.value(v);
                         }
-                        _ => {
-                            buf.full = true;
-                            return;
-                        }
+                        buf.piece(close);
                     }
-                }
+                    _ => {
+                        buf.full = true;
+                        return;
+                    }
+                },
             }
             while depth > 0 && open[depth - 1] == 0 {
                 buf.byte(b' ');
@@ -508,9 +509,9 @@ impl Genome {
         }
     }
 
-    /// [`Genome::write_one_line`] piece by piece into the `String`.
+    /// [`Genome::write_one_line`]'s text written straight into the `String`, node by node
+    /// as the grammar's printer does (the reference the fast printer is tested against).
     pub fn write_one_line_plain(&self, out: &mut String) {
-        let pieces = leaf_pieces();
         // Children still to print of each open control node on the current path.
         let mut open = [0u8; MAX_NODES];
         let mut depth = 0usize;
@@ -521,39 +522,28 @@ impl Genome {
             }
             match g.op {
                 Op::Control(kind) => {
-                    out.push_str(CONTROL_OPEN[kind as usize]);
+                    out.push_str(kind.keyword());
+                    out.push_str(" {");
                     if let Some(slot) = open.get_mut(depth) {
                         *slot = g.arity;
                         depth += 1;
                     }
                 }
                 Op::Leaf(m) => {
-                    let p = &pieces[m as usize];
-                    match p.split_last() {
-                        Some((close, before)) if before.len() == g.nargs() => {
-                            for (text, v) in before.iter().zip(g.params()) {
-                                out.push_str(text);
-                                write_value(out, v);
+                    // As the grammar's printer: every parameter there is, in order.
+                    let spec = m.spec();
+                    out.push_str(spec.name);
+                    if !spec.params.is_empty() {
+                        out.push('(');
+                        for (k, (p, v)) in spec.params.iter().zip(g.params()).enumerate() {
+                            if k > 0 {
+                                out.push_str(", ");
                             }
-                            out.push_str(close);
+                            out.push_str(p.name);
+                            out.push_str(" = ");
+                            write_value(out, v);
                         }
-                        None => out.push_str(m.name()),
-                        Some(_) => {
-                            // Not all parameters (only a genome made by hand): as the
-                            // grammar's printer, the ones there are.
-                            out.push_str(m.name());
-                            out.push('(');
-                            let spec = m.spec();
-                            for (k, (p, v)) in spec.params.iter().zip(g.params()).enumerate() {
-                                if k > 0 {
-                                    out.push_str(", ");
-                                }
-                                out.push_str(p.name);
-                                out.push_str(" = ");
-                                write_value(out, v);
-                            }
-                            out.push(')');
-                        }
+                        out.push(')');
                     }
                 }
             }
@@ -663,9 +653,9 @@ impl Piece {
 }
 
 struct Pieces {
-    /// By `ModuleId`: [`leaf_pieces`] (a parameterless module: its name alone).
+    /// By `ModuleId`: [`leaf_texts`] (a parameterless module: its name alone).
     leaf: Vec<Vec<Piece>>,
-    /// By control kind: `keyword {`.
+    /// By control kind (`ControlKind::ALL` order): `keyword {`.
     control: Vec<Piece>,
 }
 
@@ -674,17 +664,16 @@ fn pieces() -> Option<&'static Pieces> {
     static PIECES: std::sync::OnceLock<Option<Pieces>> = std::sync::OnceLock::new();
     PIECES
         .get_or_init(|| {
-            let leaf = leaf_pieces()
-                .iter()
-                .zip(ModuleId::ALL)
-                .map(|(p, m)| match p.is_empty() {
-                    true => Some(vec![Piece::new(m.name())?]),
-                    false => p.iter().map(|s| Piece::new(s)).collect(),
+            let leaf = ModuleId::ALL
+                .into_iter()
+                .map(|m| match leaf_texts(m) {
+                    t if t.is_empty() => Some(vec![Piece::new(m.name())?]),
+                    t => t.iter().map(|s| Piece::new(s)).collect(),
                 })
                 .collect::<Option<Vec<_>>>()?;
-            let control = CONTROL_OPEN
+            let control = ControlKind::ALL
                 .iter()
-                .map(|s| Piece::new(s))
+                .map(|k| Piece::new(&format!("{} {{", k.keyword())))
                 .collect::<Option<Vec<_>>>()?;
             Some(Pieces { leaf, control })
         })
@@ -763,40 +752,24 @@ impl std::fmt::Write for Buf<'_> {
     }
 }
 
-/// `keyword {` of each control kind, in `ControlKind::ALL` order.
-const CONTROL_OPEN: [&str; 4] = ["sequence {", "selector {", "sequence* {", "selector* {"];
-
-/// The fixed text of each module's leaf, by `ModuleId`: the piece before each value
-/// (`grouping(nmin = `, `, nmax = `, `, alpha = `), then `)`. Empty for a module without
-/// parameters (its name alone). Built once from the catalogue.
-fn leaf_pieces() -> &'static [Vec<String>] {
-    static PIECES: std::sync::OnceLock<Vec<Vec<String>>> = std::sync::OnceLock::new();
-    PIECES.get_or_init(|| {
-        ModuleId::ALL
-            .iter()
-            .map(|m| {
-                let spec = m.spec();
-                if spec.params.is_empty() {
-                    return Vec::new();
-                }
-                let mut out: Vec<String> = spec
-                    .params
-                    .iter()
-                    .enumerate()
-                    .map(|(k, p)| {
-                        let lead = if k == 0 {
-                            format!("{}(", spec.name)
-                        } else {
-                            ", ".to_string()
-                        };
-                        format!("{lead}{} = ", p.name)
-                    })
-                    .collect();
-                out.push(")".to_string());
-                out
-            })
-            .collect()
-    })
+/// The fixed text of a module's leaf: the piece before each value (`grouping(nmin = `,
+/// `, nmax = `, `, alpha = `), then `)`; empty for a module without parameters.
+fn leaf_texts(m: ModuleId) -> Vec<String> {
+    let spec = m.spec();
+    if spec.params.is_empty() {
+        return Vec::new();
+    }
+    let mut out: Vec<String> = spec
+        .params
+        .iter()
+        .enumerate()
+        .map(|(k, p)| match k {
+            0 => format!("{}({} = ", spec.name, p.name),
+            _ => format!(", {} = ", p.name),
+        })
+        .collect();
+    out.push(")".to_string());
+    out
 }
 
 /// A value as the canonical printer writes it (`bt_grammar::printer::value_text`), without
@@ -902,8 +875,12 @@ mod tests {
 
     #[test]
     fn fixed_texts_are_the_catalogues() {
-        for k in ControlKind::ALL {
-            assert_eq!(CONTROL_OPEN[k as usize], format!("{} {{", k.keyword()));
+        // the fast printer finds a kind's and a module's pieces by discriminant
+        for (i, k) in ControlKind::ALL.into_iter().enumerate() {
+            assert_eq!(k as usize, i);
+        }
+        for (i, m) in ModuleId::ALL.into_iter().enumerate() {
+            assert_eq!(m as usize, i);
         }
         for m in ModuleId::ALL {
             let spec = m.spec();

@@ -448,6 +448,9 @@ mod tests {
                         .unwrap_or_else(|p| panic!("{}: {text}", p[0].message));
                     assert!(back.same(&t));
                     assert_eq!(g.one_line(), bt_grammar::print_one_line(&back));
+                    let mut plain = String::new();
+                    g.write_one_line_plain(&mut plain);
+                    assert_eq!(plain, g.one_line());
                     assert_eq!(Genome::from_tree(&back).unwrap(), *g);
                 }
             }
