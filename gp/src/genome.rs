@@ -294,11 +294,11 @@ impl Genome {
 
     /// Removes the `k`-th child subtree of the root; false if there is none.
     pub fn remove_root_child(&mut self, k: usize) -> bool {
-        let Some(i) = self.children(0).nth(k) else {
+        let len = self.len();
+        let Some(i) = self.children(0).nth(k).filter(|&i| i < len) else {
             return false;
         };
         let n = self.subtree_len(i);
-        let len = self.len();
         self.genes.copy_within(i + n..len, i);
         self.len = (len - n) as u8;
         self.genes[0].arity -= 1;

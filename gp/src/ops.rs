@@ -201,6 +201,9 @@ impl Points {
 /// subtree (probability `shape.p_subtree`) at level 2, a leaf at level 3, always within the
 /// leaf limits left by the rest of the tree.
 pub fn uniform<R: Rng>(rng: &mut R, t: &mut Genome, shape: TreeShape) -> bool {
+    if t.is_empty() {
+        return false;
+    }
     let p = rng.random_range(0..t.len());
     let rest = Genome::counts(t.genes()).swap(Genome::counts(t.subtree(p)), Counts::default());
     let mut room = rest.room();
@@ -266,6 +269,9 @@ pub fn shrink<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
 /// Parameters the new module shares with the old one (same name and type, e.g. `beta`
 /// from `black_floor` to `grey_floor`) are kept, the others drawn fresh.
 pub fn node_replacement<R: Rng>(rng: &mut R, t: &mut Genome) -> bool {
+    if t.is_empty() {
+        return false;
+    }
     let p = rng.random_range(0..t.len());
     let rest = Genome::counts(t.genes()).swap(Genome::counts(t.subtree(p)), Counts::default());
     let room = rest.room();
@@ -476,6 +482,18 @@ mod tests {
         assert_eq!(c, n, "node replacement always changes the node");
         let c = stays_valid(n, |r, a, _| ephemeral(r, a));
         assert!(c > n * 9 / 10, "ephemeral changed {c}");
+    }
+
+    #[test]
+    fn an_empty_genome_is_left_alone() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let (mut a, mut b) = (Genome::EMPTY, Genome::EMPTY);
+        assert!(!crossover(&mut rng, &mut a, &mut b));
+        assert!(!uniform(&mut rng, &mut a, SHAPE));
+        assert!(!shrink(&mut rng, &mut a));
+        assert!(!node_replacement(&mut rng, &mut a));
+        assert!(!ephemeral(&mut rng, &mut a));
+        assert!(a.is_empty());
     }
 
     #[test]
