@@ -181,7 +181,7 @@ impl Grammar {
         let (segs, prods, runs) = (&f.segs[..], &f.prods[..], &f.runs[..]);
         let seg_mask = segs.len() - 1;
         let stack_limit = stack.len().checked_sub(REST)?;
-        let out_limit = out.len().checked_sub(2 * CHUNK)?;
+        let out_limit = out.len().checked_sub(3 * CHUNK)?;
         // The end marker (segment 0) at the bottom; the current segment is held apart.
         *stack.first_mut()? = 0;
         let mut top = 1usize;
@@ -225,8 +225,27 @@ impl Grammar {
             let choice = ((cur.m.wrapping_mul(codon as u64) as u128 * k as u128) >> 64) as usize;
             let prod = &prods[(w & FIRST_PROD) as usize + choice];
             if w & FLAT != 0 {
-                // Every choice is one terminal run: write it now and pop.
-                write_run(runs, out, &mut pos, &mut pending, prod.first.w);
+                // Every choice is one terminal run, or a run then a rule whose choices are:
+                // write it all now and pop.
+                let first = &prod.first;
+                write_run(runs, out, &mut pos, &mut pending, first.w);
+                if first.w & POP == 0 {
+                    if used + 1 > readable {
+                        let e = Invalid::CodonsExhausted { used: readable };
+                        return Some((Err(e), pos));
+                    }
+                    let codon = if used < n {
+                        genome[used]
+                    } else {
+                        genome[used % n]
+                    };
+                    used += 1;
+                    let k = (first.w >> K_SHIFT) & 0xffff;
+                    let choice =
+                        ((first.m.wrapping_mul(codon as u64) as u128 * k as u128) >> 64) as usize;
+                    let prod = &prods[(first.w & FIRST_PROD) as usize + choice];
+                    write_run(runs, out, &mut pos, &mut pending, prod.first.w);
+                }
                 top -= 1;
                 cur = segs[stack[top] as usize & seg_mask];
             } else {

@@ -45,8 +45,8 @@ pub(crate) const END: u64 = 1 << 53;
 /// codons the segment reads (three bits).
 pub(crate) const UNITS_SHIFT: u32 = 54;
 pub(crate) const ADV_SHIFT: u32 = 56;
-/// Every choice of the non-terminal is one terminal run (`digit`, `c_control`): the step
-/// that chooses writes it and pops.
+/// Every choice of the non-terminal is one terminal run (`digit`, `c_control`), or a run
+/// then such a rule (`int_1_100`): the step that chooses writes it all and pops.
 pub(crate) const FLAT: u64 = 1 << 59;
 /// The count limits are counted in one word, a byte per limit: byte `i` starts at
 /// `127 - max` and a segment adds one to its rule's byte, so passing the limit sets the
@@ -269,7 +269,7 @@ impl Segments {
                             | (h.n_prods as u64) << K_SHIFT
                             | 1 << CONSUME
                             | (sp.units as u64 + 1) << ADV_SHIFT
-                            | if (0..h.n_prods).all(|c| flat(&specs[(h.first_prod + c) as usize])) {
+                            | if flat_rule(g, &specs, nt, true) {
                                 FLAT
                             } else {
                                 0
@@ -339,9 +339,18 @@ impl Segments {
     }
 }
 
-/// A production that is one terminal run (no non-terminal, no unit-rule codon).
-fn flat(own: &[Spec]) -> bool {
-    matches!(own, [only] if only.nt.is_none() && only.units == 0)
+/// A rule whose every choice is one terminal run (no unit-rule codon), or, when `nested`,
+/// a terminal run then such a rule without a count limit (`int_1_100 = "9" ~ digit | …`):
+/// the step that expands it writes everything and pops.
+fn flat_rule(g: &Grammar, specs: &[Vec<Spec>], nt: u32, nested: bool) -> bool {
+    let h = &g.hot[nt as usize];
+    (h.first_prod..h.first_prod + h.n_prods).all(|p| match &specs[p as usize][..] {
+        [only] if only.units == 0 => match only.nt {
+            None => true,
+            Some(y) => nested && g.hot[y as usize].counter == 0 && flat_rule(g, specs, y, false),
+        },
+        _ => false,
+    })
 }
 
 /// Production `p` cut into segments: each ends at a non-terminal, the last may have
