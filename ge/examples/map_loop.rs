@@ -1,0 +1,79 @@
+//! The genotype→phenotype mapping alone, for repeatable instruction counts and quick A/B
+//! timings of the mapper:
+//!
+//! ```text
+//! cargo build --release -p bt-ge --example map_loop
+//! valgrind --tool=callgrind --toggle-collect='*map_all*' target/release/examples/map_loop 20000
+//! ```
+//!
+//! callgrind's "Collected" over 20 000 is the instructions per mapping (genomes of
+//! U[100, 300] codons in 0..=1000, seed 43, as in `benches/ge.rs`). Without valgrind,
+//! `map_loop N REPS SAMPLES` maps N genomes REPS times per sample and prints the best
+//! sample's on-CPU time per mapping: N = 1000 keeps the genomes in cache, N = 100 000 does
+//! not.
+
+use bt_ge::{Grammar, MapLimits, Scratch};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// On-CPU nanoseconds of this thread (Linux), else `None`.
+fn cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+#[inline(never)]
+fn map_all(g: &Grammar, genomes: &[Vec<u32>], s: &mut Scratch, reps: usize) -> usize {
+    let mut bytes = 0;
+    for _ in 0..reps {
+        for genome in genomes {
+            if g.map(black_box(genome), MapLimits::default(), s).is_ok() {
+                bytes += s.text.len();
+            }
+        }
+    }
+    bytes
+}
+
+fn main() {
+    let arg = |i: usize, default: usize| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(default)
+    };
+    let (n, reps, samples) = (arg(1, 20_000), arg(2, 1), arg(3, 1).max(1));
+    let g = match Grammar::cedrata() {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let genomes: Vec<Vec<u32>> = (0..n)
+        .map(|_| {
+            let len = rng.random_range(100..=300);
+            (0..len).map(|_| rng.random_range(0..=1000)).collect()
+        })
+        .collect();
+    let mut s = Scratch::default();
+    let (mut best, mut bytes) = (f64::INFINITY, 0);
+    for _ in 0..samples {
+        let (c0, t) = (cpu_ns(), Instant::now());
+        bytes = map_all(&g, &genomes, &mut s, reps);
+        let secs = match (c0, cpu_ns()) {
+            (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
+            _ => t.elapsed().as_secs_f64(),
+        };
+        best = best.min(secs);
+    }
+    let maps = (n * reps) as f64;
+    println!(
+        "{n} genomes x {reps}: best of {samples}: {:.1} ns/map, {:.0} maps/s ({bytes} text bytes)",
+        best * 1e9 / maps,
+        maps / best
+    );
+}
