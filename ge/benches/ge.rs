@@ -8,6 +8,21 @@
 //! - `uniform_tree` initialisation (PonyGE2: 3 445 /s);
 //! - whole generations, Cedrata-GE settings, population 100, 200 generations, trivial
 //!   fitness = phenotype length (PonyGE2: 6 823 children/s).
+//!
+//! Mapping, measured 2026-12-14 on this 2-core machine shared with other jobs (load
+//! average 2.4–2.8), median of 7 samples [range], A/B interleaved with the mapper of
+//! 82b5896 built with this same bench:
+//!
+//! | | 82b5896 | segment loop |
+//! |---|---|---|
+//! | 100 000 genomes, cold | 2.15–2.18 M/s (×49–50) | 2.45–2.72 M/s (×56–63) |
+//! | 1000 genomes in cache | 3.39–3.51 M/s (×78–81) | 4.78–5.00 M/s (×110–115) |
+//! | instructions per mapping (callgrind, `examples/map_loop.rs`) | 3 049 | 2 457 |
+//!
+//! A cold mapping starts with a cache miss on its genome (about 150 ns here), which no
+//! change to the mapper removes; the rest is branch mispredictions (about 80 ns: 1000
+//! genomes map at 212 ns, 8 genomes, whose derivations the predictor learns, at 129 ns)
+//! and the loop itself.
 
 use bt_eval::FnEvaluator;
 use bt_ge::{run, Control, GeConfig, Grammar, Invalid, MapLimits, Scratch};
@@ -172,11 +187,11 @@ fn main() {
         let c0 = cpu_ns();
         let t = Instant::now();
         let mut n = 0usize;
-        for _ in 0..20_000 {
+        for _ in 0..200_000 {
             n += bt_ge::ops::uniform_tree(&g, &mut rng, 1000, 90).len();
         }
         black_box(n);
-        rates.push(20_000.0 / cpu_secs(c0, &t));
+        rates.push(200_000.0 / cpu_secs(c0, &t));
     }
     report("uniform_tree initialisation", "inds", rates, Some(3_445.0));
 
