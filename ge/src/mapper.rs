@@ -680,6 +680,34 @@ mod reference {
         assert!(kinds.iter().all(|&k| k > 1000), "{kinds:?}");
     }
 
+    /// Grammars the segment tables do not fit (a terminal longer than a chunk, recursion)
+    /// are mapped by the general loop, to the same outputs.
+    #[test]
+    fn grammars_without_segment_tables_map_through_the_general_loop() {
+        let long = "x".repeat(2 * crate::segment::CHUNK);
+        let src = format!(
+            r#"
+            WHITESPACE = _{{ " " }}
+            s = {{ "a" ~ x ~ "{long}" }}
+            x = {{ "b" | "c" ~ x? }}
+        "#
+        );
+        let g = Grammar::compile(&src, "s", &[]).unwrap();
+        assert!(g.segments.is_none());
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut s = Scratch::default();
+        let mut valid = 0;
+        for _ in 0..2000 {
+            let len = rng.random_range(0..8);
+            let genome: Vec<u32> = (0..len).map(|_| rng.random_range(0..=1000)).collect();
+            let want = reference_map(&g, &genome, MapLimits::default());
+            valid += want.is_ok() as usize;
+            let got = outcome(&g, &genome, MapLimits::default(), &mut s);
+            assert_eq!(got, want, "{genome:?}");
+        }
+        assert!(valid > 100, "{valid}");
+    }
+
     /// FNV-1a, 64 bits: a hash that no Rust release can change.
     fn fnv(h: &mut u64, bytes: &[u8]) {
         for &b in bytes {
