@@ -144,18 +144,21 @@ impl Grammar {
             match self.segment_loop(f, genome, readable, stack, out) {
                 Some((result, pos)) => {
                     let used_codons = result?;
-                    // Terminals are whole UTF-8 strings, so their concatenation is too;
-                    // checking keeps this free of `unsafe` and cannot fail.
-                    return match std::str::from_utf8(&out[..pos]) {
-                        Ok(s) => {
-                            text.push_str(s);
-                            Ok(Mapped {
-                                used_codons,
-                                depth: depth_bound,
-                            })
-                        }
-                        Err(_) => Err(Invalid::Rejected("non-UTF-8 text".into())),
-                    };
+                    let written = &out[..pos];
+                    debug_assert!(std::str::from_utf8(written).is_ok());
+                    // SAFETY: `written` is whole terminal runs back to back, and each run is
+                    // the bytes of a `str` (a pest literal, or literals joined by the
+                    // separator, itself a `str`): `write_run` copies a run at `pos` and
+                    // advances `pos` by exactly its length, later runs are written from
+                    // `pos` on, and a retry starts again from 0. Valid UTF-8 strings
+                    // concatenated are valid UTF-8. Checking it here cost 8 % of a mapping
+                    // (125 instructions and a mispredicted loop exit per mapping); the
+                    // debug assertion checks it in every test.
+                    text.push_str(unsafe { std::str::from_utf8_unchecked(written) });
+                    return Ok(Mapped {
+                        used_codons,
+                        depth: depth_bound,
+                    });
                 }
                 None => {
                     stack.resize(2 * stack.len(), 0);
