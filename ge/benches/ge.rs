@@ -10,19 +10,21 @@
 //!   fitness = phenotype length (PonyGE2: 6 823 children/s).
 //!
 //! Mapping, measured 2026-12-14 on this 2-core machine shared with other jobs (load
-//! average 2.4–2.8), median of 7 samples [range], A/B interleaved with the mapper of
-//! 82b5896 built with this same bench:
+//! average 2.4–3.7): each cell is the range of the medians (7 samples each) of 4 to 11
+//! runs, A/B interleaved with the mapper of 82b5896 built with this same bench:
 //!
-//! | | 82b5896 | segment loop |
-//! |---|---|---|
-//! | 100 000 genomes, cold | 2.15–2.18 M/s (×49–50) | 2.45–2.72 M/s (×56–63) |
-//! | 1000 genomes in cache | 3.39–3.51 M/s (×78–81) | 4.78–5.00 M/s (×110–115) |
-//! | instructions per mapping (callgrind, `examples/map_loop.rs`) | 3 049 | 2 457 |
+//! | | 82b5896 | segment loop (b15a742) | + text not re-validated (7a18521) |
+//! |---|---|---|---|
+//! | 100 000 genomes, cold | 2.03–2.20 M/s (×47–51) | 2.45–2.72 M/s (×56–63) | 2.64–2.74 M/s (×61–63) |
+//! | 1000 genomes in cache | 3.36–3.51 M/s (×77–81) | 4.67–5.00 M/s (×107–115) | 5.16–5.34 M/s (×119–123) |
+//! | instructions per mapping | 3 049 | 2 457 | 2 329 |
 //!
-//! A cold mapping starts with a cache miss on its genome (about 150 ns here), which no
-//! change to the mapper removes; the rest is branch mispredictions (about 80 ns: 1000
-//! genomes map at 212 ns, 8 genomes, whose derivations the predictor learns, at 129 ns)
-//! and the loop itself.
+//! (Instructions: callgrind on `examples/map_loop.rs`, 20 000 genomes, repeatable.)
+//!
+//! A cold mapping starts with a cache miss on its genome (150 to 170 ns here), which no
+//! change to the mapper removes; the rest is branch mispredictions (about 80 ns: at
+//! b15a742, 1000 genomes map in 212 ns, 8 genomes, whose derivations the predictor
+//! learns, in 129 ns, best of 3) and the loop itself.
 
 use bt_eval::FnEvaluator;
 use bt_ge::{run, Control, GeConfig, Grammar, Invalid, MapLimits, Scratch};
