@@ -56,30 +56,43 @@
 //!
 //! # Physics: kinematics, contacts, sub-steps
 //!
-//! As ARGoS dynamics2d (`dynamics2d_differentialsteering_control.cpp`,
-//! `dynamics2d_velocity_control.cpp`, `dynamics2d_epuck_model.cpp`): once per tick the
-//! target velocity is set to (l + r)/2 along the heading *at the start of the tick* (world
-//! frame) and the target turning rate to (r − l)/0.053; the tick is integrated in
-//! [`world::SUBSTEPS`] = 10 sub-steps of 10 ms. The body velocity follows the target with at
-//! most 1.5 N / 0.4 kg = 3.75 m/s² (the joint's force limit: a start from rest loses ≈ 2 mm);
-//! the turn follows at once (the torque limit allows 1500 rad/s²).
+//! As ARGoS dynamics2d drives chipmunk 6 for the e-puck (`dynamics2d_engine.cpp`,
+//! `dynamics2d_velocity_control.cpp`, `dynamics2d_differentialsteering_control.cpp`,
+//! `dynamics2d_epuck_model.cpp`, chipmunk's `cpSpaceStep.c`, `cpArbiter.c`), in
+//! [`physics`]:
+//! - **Drive**: once per tick the control velocity is set to (l + r)/2 along the heading
+//!   *at the start of the tick* (world frame) and the turning rate to (r − l)/0.053 (both 0
+//!   when the wheels stop). A pivot joint (max force 1.5 N) and a gear joint (max torque
+//!   1.5 N·m), without position correction, drag the body (0.4 kg, moment m·(2r)²/2) towards
+//!   them: alone, a robot accelerates at 3.75 m/s² (a start from rest loses ≈ 2 mm) and turns
+//!   at once.
+//! - **Contacts**: inelastic (e = 0), Coulomb friction with μ = the product of the shapes'
+//!   coefficients: 0.7 × 0.7 between e-pucks, 0.7 × 0.1 against the walls (static boxes).
+//!   Friction acts on the slip of the touching rims (centres' slide plus spin), its
+//!   impulse turns the bodies too, and the gear joint turns them back.
+//! - **Sub-steps**: [`world::SUBSTEPS`] = 10 of 10 ms per tick (`iterations`), each a
+//!   `cpSpaceStep`: move the poses with the velocities of the last solve, find the
+//!   contacts, warm-start them and the joints with their accumulated impulses, then
+//!   [`physics::SOLVER_ITERATIONS`] = 10 sequential-impulse iterations (every contact, then
+//!   every joint), with accumulated clamping (normal ≥ 0, |friction| ≤ μ·normal, joints
+//!   within their force limits). The solve skips a constraint whose bodies did not change
+//!   since its last solve and ends once an iteration changes nothing by more than
+//!   [`physics::CONVERGED`] = 10⁻⁴ N·s (0.25 mm/s).
 //!
-//! Contacts are resolved by projection after each sub-step's move, up to
-//! [`world::CONTACT_PASSES`] = 20 Gauss–Seidel passes (stopping at the first clean pass):
-//! two overlapping robots each give way by half the overlap (equal masses, an inelastic
-//! contact, so a robot pushes a standing one at about half speed, as chipmunk does); a robot
-//! past a wall is moved back onto it. Coulomb friction acts in the first pass on the slip of
-//! the touching surfaces, centres' slide plus spin (ω × r), at most μ times the normal
-//! correction: μ = 0.7 × 0.7 between e-pucks, 0.7 × 0.1 against the walls (chipmunk
-//! multiplies the shapes' coefficients; static boxes have 0.1). Projections aim 10 µm beyond
-//! contact ([`world::SKIN`]) so residuals stay inside that skin. Velocities are then the
-//! sub-step's displacement over 10 ms. A guard undoes the sub-step for any robot still
-//! overlapping (the previous poses were valid, so it terminates) — in the calibration runs
-//! this fires for about one robot-sub-step in 10⁶.
-//!
-//! What differs from chipmunk: it solves joints, contacts and friction together at the
-//! velocity level and tolerates interpenetration below its collision slop; btc forbids any
-//! overlap. Scores depend on this only in jams (see the calibration note in the report).
+//! What differs from chipmunk, to keep bodies apart: ARGoS leaves chipmunk's collision slop
+//! at 0.1 m, more than any e-puck overlap, so chipmunk never corrects penetration: a
+//! contact exists only once two bodies overlap, stops their approach and the overlap stays.
+//! btc builds a contact as soon as a pair (or a robot and a wall) is within 5 mm, whose
+//! normal constraint lets the gap close within the sub-step but not invert (a speculative
+//! contact), so the same impulses act one sub-step earlier without overlap. What iterations
+//! leave is projected away after the move ([`world::CONTACT_PASSES`] = 20 Gauss–Seidel
+//! passes, each robot of an overlapping pair giving way by half, to 10 µm beyond contact,
+//! [`world::SKIN`]); a guard undoes the sub-step for any robot still overlapping (the
+//! previous poses were valid, so it terminates). Measured on the jammed calibration pair
+//! (group-nc on stop, 200 seeds), keeping chipmunk's overlaps instead (mean depth 0.3 mm,
+//! at most 2.3 mm) changes the mean by less than two standard errors; the projection model
+//! btc used before, which moved bodies apart and cut the slide by μ times the correction,
+//! was 800 points (16 standard errors) stiller than the impulse solver (see `examples/one.rs`).
 //!
 //! # Randomness
 //!
@@ -127,6 +140,7 @@ pub mod arena;
 pub mod grid;
 pub mod mission;
 pub mod noise;
+pub mod physics;
 pub mod rng;
 pub mod run;
 pub mod sensing;

@@ -19,26 +19,14 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// Control period (s): 10 ticks per second.
-pub const TICK: f64 = 0.1;
-/// Physics sub-steps per tick (ARGoS dynamics2d: 10 iterations per tick).
-pub const SUBSTEPS: usize = 10;
-/// Contact-projection passes per sub-step.
-pub const CONTACT_PASSES: usize = 20;
-/// Largest body acceleration (m/s²): dynamics2d's differential-steering joint force 1.5 N on
-/// the e-puck's 0.4 kg.
-pub const MAX_ACCEL: f64 = 1.5 / 0.4;
-/// Coulomb friction robot–wall: chipmunk multiplies the shapes' coefficients, e-puck 0.7
-/// (`dynamics2d_epuck_model.cpp`) × static box 0.1 (`dynamics2d_box_model.cpp`).
-pub const WALL_FRICTION: f64 = 0.7 * 0.1;
-/// Coulomb friction robot–robot: 0.7 × 0.7.
-pub const ROBOT_FRICTION: f64 = 0.7 * 0.7;
-/// Contacts are projected to 2r + SKIN and walls to r + SKIN, so that the small residuals
-/// a finite number of passes leaves in a jam stay inside the skin instead of counting as
-/// overlap (m; 10 µm, physically negligible).
-pub const SKIN: f64 = 1e-5;
-/// Tolerance of the no-overlap invariant (m): centres closer than 2r − this overlap.
-pub const OVERLAP_TOL: f64 = 1e-9;
+use crate::physics::Physics;
+pub use crate::physics::{
+    CONTACT_PASSES, MAX_ACCEL, OVERLAP_TOL, ROBOT_FRICTION, SKIN, SUBSTEPS, TICK, WALL_FRICTION,
+};
+
+/// Speculative contacts are built for pairs (and walls) closer than this gap (m), or than
+/// what they can close in one sub-step if that is more.
+const SPECULATIVE_GAP: f64 = 0.005;
 
 /// Diagnostic counter: robot sub-steps undone by the invariant guard.
 pub static REVERTS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -152,6 +140,8 @@ pub struct World {
     old_y: Vec<f64>,
     /// This tick's target velocity (world frame) and turning rate per robot.
     targets: Vec<(f64, f64, f64)>,
+    /// Angular velocities, joint and contact impulses of the contact solver.
+    phys: Physics,
     bad: Vec<bool>,
     sensor_rng: Vec<ChaCha8Rng>,
     wheel_rng: Vec<ChaCha8Rng>,
@@ -193,6 +183,7 @@ impl World {
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
             targets: vec![(0.0, 0.0, 0.0); n],
+            phys: Physics::new(n),
             bad: vec![false; n],
             sensor_rng: (0..n)
                 .map(|i| stream(seed, Purpose::SensorNoise, i as u64))
@@ -261,17 +252,18 @@ impl World {
 
     /// Integrate and resolve collisions over [`SUBSTEPS`] sub-steps.
     ///
-    /// As in ARGoS dynamics2d, the target velocity is set once per tick from the heading
-    /// at the start of the tick (world frame), the target turning rate is (r − l)/0.053,
-    /// and the body follows the target linear velocity with at most [`MAX_ACCEL`].
-    /// After each sub-step's move, overlaps are removed by projection (see the crate doc),
-    /// and a sub-step that cannot be made valid is undone for the robots involved, so no
-    /// overlap is ever observable.
+    /// As in ARGoS dynamics2d, the control velocity is set once per tick from the heading
+    /// at the start of the tick (world frame) and the turning rate is (r − l)/0.053. Each
+    /// sub-step is a `cpSpaceStep`: the poses move with the velocities of the previous
+    /// solve, any residual overlap is projected away (btc's invariant), then the
+    /// velocities are solved for the joints and contacts at the new poses
+    /// ([`crate::physics`]). A sub-step that cannot be made valid is undone for the robots
+    /// involved, so no overlap is ever observable.
     pub fn integrate_and_collide(&mut self) {
         let n = self.len();
         let dt = TICK / SUBSTEPS as f64;
-        let dv_max = MAX_ACCEL * dt;
-        // Targets of this tick, and the fastest any body can go, for the contact bound.
+        // Targets of this tick, and the fastest any centre goes (its target or its current
+        // velocity), for the contact candidates.
         let mut vmax: f64 = 0.0;
         let mut targets = std::mem::take(&mut self.targets);
         targets.resize(n, (0.0, 0.0, 0.0));
@@ -280,136 +272,117 @@ impl World {
             let w = 0.01 * (self.wheel_r[i] - self.wheel_l[i]) / INTERWHEEL;
             let (s, c) = self.sin_cos(i);
             targets[i] = (v * c, v * s, w);
-            let body = (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt();
-            vmax = vmax.max(v.abs()).max(body);
+            vmax = vmax
+                .max(v.abs())
+                .max((self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt());
         }
-        let reach = 2.0 * ROBOT_RADIUS + 2.0 * vmax * TICK * 1.01 + 1e-6;
+        // Speculative contacts reach as far as a pair can close in one sub-step.
+        let margin = SPECULATIVE_GAP.max(2.5 * vmax * dt);
+        // Candidates: pairs that can come within `margin` in this tick at 1.25 vmax each;
+        // a robot pushed faster than that triggers a new query below.
+        let reach = 2.0 * ROBOT_RADIUS + margin + 2.5 * vmax * TICK + 1e-6;
         let mut pairs = std::mem::take(&mut self.near_pairs);
         if reach > NEAR {
             pairs.clear();
             self.grid
                 .for_each_pair(&self.x, &self.y, reach, |i, j, _| pairs.push((i, j)));
         }
-        let min_d = 2.0 * ROBOT_RADIUS;
-        let ca = self.arena.centre_apothem;
-        for _ in 0..SUBSTEPS {
+        // Distance any robot may still travel before `pairs` could miss a contact.
+        let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
+        let mut pw = std::mem::take(&mut self.phys);
+        for step in 0..SUBSTEPS {
+            let mut fastest: f64 = 0.0;
+            for i in 0..n {
+                fastest = fastest.max(self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]);
+            }
+            slack -= fastest.sqrt() * dt + SKIN;
+            if slack < 0.0 {
+                // Faster than foreseen (pushes): new candidates for the rest of the tick.
+                let v = vmax.max(fastest.sqrt() * 2.0);
+                let r =
+                    2.0 * ROBOT_RADIUS + margin + 2.5 * v * dt * (SUBSTEPS - step) as f64 + 1e-6;
+                pairs.clear();
+                self.grid.build(&self.x, &self.y);
+                self.grid
+                    .for_each_pair(&self.x, &self.y, r, |i, j, _| pairs.push((i, j)));
+                slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
+            }
             self.old_x.copy_from_slice(&self.x);
             self.old_y.copy_from_slice(&self.y);
-            // Zipped slices: one bounds check per array instead of one per access.
-            let motion = targets
-                .iter()
-                .zip(self.vx.iter_mut())
-                .zip(self.vy.iter_mut())
-                .zip(self.x.iter_mut())
-                .zip(self.y.iter_mut())
-                .zip(self.theta.iter_mut());
-            for (((((&(tx, ty, w), vx), vy), x), y), theta) in motion {
-                let mut dvx = tx - *vx;
-                let mut dvy = ty - *vy;
-                let dv2 = dvx * dvx + dvy * dvy;
-                if dv2 > dv_max * dv_max {
-                    let k = dv_max / dv2.sqrt();
-                    dvx *= k;
-                    dvy *= k;
-                }
-                *vx += dvx;
-                *vy += dvy;
-                *x += *vx * dt;
-                *y += *vy * dt;
-                *theta += w * dt;
+            for i in 0..n {
+                self.x[i] += self.vx[i] * dt;
+                self.y[i] += self.vy[i] * dt;
+                self.theta[i] += pw.w[i] * dt;
             }
-            let mut clean = false;
-            for pass in 0..CONTACT_PASSES {
-                // Friction acts on the penetration this sub-step's motion made, i.e. in the
-                // first pass: later passes only redistribute residuals, and charging them
-                // friction again would count the same normal impulse many times.
-                let mu_rr = if pass == 0 { ROBOT_FRICTION } else { 0.0 };
-                let mu_w = if pass == 0 { WALL_FRICTION } else { 0.0 };
-                let mut any = false;
-                for &(i, j) in &pairs {
-                    let (i, j) = (i as usize, j as usize);
-                    let dx = self.x[j] - self.x[i];
-                    let dy = self.y[j] - self.y[i];
-                    let d2 = dx * dx + dy * dy;
-                    if d2 >= min_d * min_d {
-                        continue;
-                    }
-                    let target = min_d + SKIN;
-                    any = true;
-                    let d = d2.sqrt();
-                    let (nx, ny) = if d > 0.0 {
-                        (dx / d, dy / d)
-                    } else {
-                        (1.0, 0.0)
-                    };
-                    // Equal masses: each body gives way by half the overlap, as an
-                    // inelastic contact between two 0.4 kg discs does.
-                    let half = 0.5 * (target - d);
-                    // Coulomb friction on the relative slide of this sub-step, at most μ
-                    // times the normal correction, shared equally.
-                    let (tx, ty) = (-ny, nx);
-                    // Slip of the touching surfaces: the centres' relative slide plus the
-                    // bodies' spin (ω × r at the contact point), as chipmunk's friction
-                    // sees it: a spinning robot rolls its neighbour along.
-                    let spin = ROBOT_RADIUS * (targets[i].2 + targets[j].2) * dt;
-                    let slide = (self.x[j] - self.old_x[j] - self.x[i] + self.old_x[i]) * tx
-                        + (self.y[j] - self.old_y[j] - self.y[i] + self.old_y[i]) * ty
-                        - spin;
-                    let cut = 0.5 * slide.abs().min(mu_rr * 2.0 * half) * slide.signum();
-                    self.x[i] += -nx * half + tx * cut;
-                    self.y[i] += -ny * half + ty * cut;
-                    self.x[j] += nx * half - tx * cut;
-                    self.y[j] += ny * half - ty * cut;
-                }
-                for i in 0..n {
-                    let (x, y) = (self.x[i], self.y[i]);
-                    if x * x + y * y <= ca * ca {
-                        continue;
-                    }
-                    for &(nx, ny) in WALL_NORMALS.iter() {
-                        let s = self.x[i] * nx + self.y[i] * ny - ca;
-                        if s <= 0.0 {
-                            continue;
-                        }
-                        let s = s + SKIN;
-                        any = true;
-                        self.x[i] -= s * nx;
-                        self.y[i] -= s * ny;
-                        // Coulomb friction: the tangential slide of this sub-step shrinks by
-                        // at most μ times the normal correction.
-                        let (tx, ty) = (-ny, nx);
-                        let slide = (self.x[i] - self.old_x[i]) * tx
-                            + (self.y[i] - self.old_y[i]) * ty
-                            + ROBOT_RADIUS * targets[i].2 * dt;
-                        let cut = slide.abs().min(mu_w * s) * slide.signum();
-                        self.x[i] -= cut * tx;
-                        self.y[i] -= cut * ty;
-                    }
-                }
-                if !any {
-                    clean = true;
-                    break;
-                }
-            }
-            // A pass that found nothing to correct proves the poses valid; otherwise the
-            // guard undoes what the passes could not fix.
-            if !clean {
+            if !self.project(&pairs) {
                 self.enforce_invariants(&pairs);
             }
-            let inv_dt = 1.0 / dt;
-            for (((vx, x), old_x), (vy, (y, old_y))) in self
-                .vx
-                .iter_mut()
-                .zip(&self.x)
-                .zip(&self.old_x)
-                .zip(self.vy.iter_mut().zip(self.y.iter().zip(&self.old_y)))
-            {
-                *vx = (x - old_x) * inv_dt;
-                *vy = (y - old_y) * inv_dt;
-            }
+            pw.solve(
+                &self.x,
+                &self.y,
+                &mut self.vx,
+                &mut self.vy,
+                &targets,
+                &pairs,
+                self.arena.centre_apothem,
+                dt,
+                margin,
+            );
         }
+        self.phys = pw;
         self.near_pairs = pairs;
         self.targets = targets;
+    }
+
+    /// Project residual overlaps away (robots give way by half each, walls push back), up
+    /// to [`CONTACT_PASSES`] Gauss–Seidel passes; true when a pass found nothing to fix.
+    fn project(&mut self, pairs: &[(u32, u32)]) -> bool {
+        let n = self.len();
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let ca = self.arena.centre_apothem;
+        for _ in 0..CONTACT_PASSES {
+            let mut any = false;
+            for &(i, j) in pairs {
+                let (i, j) = (i as usize, j as usize);
+                let dx = self.x[j] - self.x[i];
+                let dy = self.y[j] - self.y[i];
+                let d2 = dx * dx + dy * dy;
+                if d2 >= min_d * min_d {
+                    continue;
+                }
+                any = true;
+                let d = d2.sqrt();
+                let (nx, ny) = if d > 0.0 {
+                    (dx / d, dy / d)
+                } else {
+                    (1.0, 0.0)
+                };
+                let half = 0.5 * (min_d + SKIN - d);
+                self.x[i] -= nx * half;
+                self.y[i] -= ny * half;
+                self.x[j] += nx * half;
+                self.y[j] += ny * half;
+            }
+            for i in 0..n {
+                let (x, y) = (self.x[i], self.y[i]);
+                if x * x + y * y <= ca * ca {
+                    continue;
+                }
+                for &(nx, ny) in WALL_NORMALS.iter() {
+                    let s = self.x[i] * nx + self.y[i] * ny - ca;
+                    if s <= 0.0 {
+                        continue;
+                    }
+                    any = true;
+                    self.x[i] -= (s + SKIN) * nx;
+                    self.y[i] -= (s + SKIN) * ny;
+                }
+            }
+            if !any {
+                return true;
+            }
+        }
+        false
     }
 
     /// Undo the sub-step for any robot left overlapping a wall or another robot, until none
@@ -938,13 +911,17 @@ mod tests {
     fn straight_and_spin_kinematics() {
         let mut w = world(&[(0.0, 0.0, 0.0)]);
         drive(&mut w, 12.0, 12.0, 10);
-        // 1 s at 0.12 m/s, minus the start-up lag of the 1.5 N joint (≈ 2 mm).
-        assert!((w.x[0] - 0.12).abs() < 0.003, "x = {}", w.x[0]);
+        // 100 sub-steps, each moving with the velocity of the previous solve: 0, then the
+        // 1.5 N joint adds 0.0375 m/s per sub-step up to 0.12 m/s (3 ramp sub-steps).
+        let x = 0.01 * (0.0375 + 0.075 + 0.1125 + 96.0 * 0.12);
+        assert!((w.x[0] - x).abs() < 1e-12, "x = {}", w.x[0]);
         assert!(w.y[0].abs() < 1e-12);
         let mut w = world(&[(0.0, 0.0, 0.0)]);
-        drive(&mut w, -12.0, 12.0, 1);
+        drive(&mut w, -12.0, 12.0, 2);
+        // The gear joint reaches the turning rate in one solve (its 1.5 N·m allows
+        // 1530 rad/s²), so the first tick turns in 9 of its 10 sub-steps.
         let turn = 0.24 / INTERWHEEL * TICK;
-        assert!((w.theta[0] - turn).abs() < 1e-12, "{}", w.theta[0]);
+        assert!((w.theta[0] - 1.9 * turn).abs() < 1e-12, "{}", w.theta[0]);
         assert!(w.x[0].abs() < 1e-12);
     }
 

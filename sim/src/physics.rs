@@ -1,0 +1,561 @@
+//! Contact dynamics: the velocity-level solver of chipmunk 6 as ARGoS dynamics2d drives it
+//! for e-pucks, plus the projection that keeps the no-overlap invariant.
+//!
+//! Each robot is a disc body (0.4 kg, moment of inertia `cpMomentForCircle(m, 0, 2r)`,
+//! `dynamics2d_epuck_model.cpp`) dragged by two force-limited velocity constraints towards
+//! an infinite-mass control body whose velocity is the wheels' target (a pivot joint,
+//! 1.5 N, and a gear joint, 1.5 N·m, both without position correction,
+//! `dynamics2d_velocity_control.cpp`). Contacts are inelastic (e = 0) with Coulomb friction
+//! μ = product of the shapes' coefficients. A sub-step follows `cpSpaceStep`: integrate the
+//! positions with the velocities of the last solve, find the contacts, warm-start them and
+//! the joints with their accumulated impulses, then run [`SOLVER_ITERATIONS`] sequential
+//! impulse iterations (every contact, then every joint).
+//!
+//! What btc does differently: chipmunk's collision slop (0.1 m, never changed by ARGoS) is
+//! larger than any e-puck overlap, so chipmunk never corrects penetration; it only stops
+//! the approach once bodies overlap, and overlaps persist. btc keeps bodies apart instead:
+//! a contact is built as soon as a pair could touch within the sub-step (a speculative
+//! contact: the normal constraint lets the gap close but not invert), so the same impulses
+//! act one sub-step earlier without the overlap, and the residual that a finite number of
+//! iterations leaves is projected away after the move (`World::integrate_and_collide`).
+
+// Struct-of-arrays solve indexes several arrays by robot: range loops are the clear form.
+#![allow(clippy::needless_range_loop)]
+
+use crate::arena::{ROBOT_RADIUS, WALL_NORMALS};
+
+/// Control period (s): 10 ticks per second.
+pub const TICK: f64 = 0.1;
+/// Physics sub-steps per tick (ARGoS dynamics2d `iterations` = 10: `cpSpaceStep` is
+/// called 10 times per tick with dt = 10 ms).
+pub const SUBSTEPS: usize = 10;
+/// Sequential-impulse iterations per sub-step (`cpSpace.iterations`, set by ARGoS to the
+/// same `iterations` attribute).
+pub const SOLVER_ITERATIONS: usize = 10;
+/// Projection passes for the residual overlap after a sub-step's move.
+pub const CONTACT_PASSES: usize = 20;
+/// E-puck mass (kg).
+pub const MASS: f64 = 0.4;
+/// Moment of inertia (kg·m²): ARGoS passes the diameter as the outer radius of
+/// `cpMomentForCircle(m, 0, 2r)`, i.e. m·(2r)²/2.
+pub const MOMENT: f64 = MASS * 0.5 * (2.0 * ROBOT_RADIUS) * (2.0 * ROBOT_RADIUS);
+/// Force limit of the pivot joint that drags the body (N).
+pub const MAX_FORCE: f64 = 1.5;
+/// Torque limit of the gear joint that turns the body (N·m).
+pub const MAX_TORQUE: f64 = 1.5;
+/// Largest body acceleration from the drive alone (m/s²).
+pub const MAX_ACCEL: f64 = MAX_FORCE / MASS;
+/// Coulomb friction robot–wall: chipmunk multiplies the shapes' coefficients, e-puck 0.7
+/// (`dynamics2d_epuck_model.cpp`) × static box 0.1 (`dynamics2d_box_model.cpp`).
+pub const WALL_FRICTION: f64 = 0.7 * 0.1;
+/// Coulomb friction robot–robot: 0.7 × 0.7.
+pub const ROBOT_FRICTION: f64 = 0.7 * 0.7;
+/// Projections aim this far beyond contact (m; 10 µm) so that the residuals of a finite
+/// number of passes stay outside the bodies.
+pub const SKIN: f64 = 1e-5;
+/// Tolerance of the no-overlap invariant (m): centres closer than 2r − this overlap.
+pub const OVERLAP_TOL: f64 = 1e-9;
+
+/// An iteration ends the solve early once no impulse changed by more than this (N·s: a
+/// velocity change of 0.25 mm/s, 0.2 % of the top speed); chipmunk always runs all 10.
+/// Over 200 seeds of the jammed calibration pair (group-nc on stop), 1e-4, 1e-5 and 1e-6
+/// give means within 100 points of each other (standard error of each: 52).
+pub const CONVERGED: f64 = 1e-4;
+
+/// A body in the solve: velocity, spin and a counter of its velocity changes (a constraint
+/// whose bodies did not change since it was last solved would apply nothing).
+#[derive(Clone, Copy, Debug, Default)]
+struct Body {
+    vx: f64,
+    vy: f64,
+    w: f64,
+    version: u32,
+}
+
+/// One contact of a sub-step between bodies `a` and `b` (b = n: the static walls): normal
+/// from a to b, offsets of the contact point from the centres along the normal, effective
+/// masses, the approach speed the normal constraint still allows (the speculative gap over
+/// dt), friction, the accumulated impulses and the body versions it last saw.
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    key: u64,
+    a: u32,
+    b: u32,
+    nx: f64,
+    ny: f64,
+    r1: f64,
+    r2: f64,
+    /// Inverse mass and inverse moment of body b (0 for the walls).
+    inv_mb: f64,
+    inv_ib: f64,
+    n_mass: f64,
+    t_mass: f64,
+    allow: f64,
+    mu: f64,
+    jn: f64,
+    jt: f64,
+    seen_a: u32,
+    seen_b: u32,
+}
+
+/// A robot's drive: the control body's velocity and spin, the accumulated impulses of the
+/// pivot and gear joints, and the body version the joints last saw.
+#[derive(Clone, Copy, Debug, Default)]
+struct Drive {
+    tx: f64,
+    ty: f64,
+    tw: f64,
+    px: f64,
+    py: f64,
+    gear: f64,
+    seen: u32,
+}
+
+/// The solver's state across sub-steps and ticks: spins, the joints' accumulated impulses
+/// (warm start, as `applyCachedImpulse`) and the previous sub-step's contact impulses.
+#[derive(Debug, Default)]
+pub(crate) struct Physics {
+    /// Angular velocity per robot (rad/s).
+    pub(crate) w: Vec<f64>,
+    drive: Vec<Drive>,
+    bodies: Vec<Body>,
+    contacts: Vec<Contact>,
+    /// (key, jn, jt) of the previous sub-step's contacts, sorted by key.
+    warm: Vec<(u64, f64, f64)>,
+    in_contact: Vec<bool>,
+    /// Robots with a contact in this sub-step, in index order.
+    active: Vec<u32>,
+}
+
+impl Physics {
+    pub(crate) fn new(n: usize) -> Physics {
+        Physics {
+            w: vec![0.0; n],
+            drive: vec![Drive::default(); n],
+            ..Physics::default()
+        }
+    }
+
+    /// The velocity solve of one sub-step at the current (valid) poses: joints towards the
+    /// targets `(vx, vy, ω)` and the contacts of `pairs` and the walls (`ca`: the centres'
+    /// apothem). A contact is built when the gap is below `margin` (speculative: its normal
+    /// constraint lets the gap close within dt but not invert).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn solve(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        vx: &mut [f64],
+        vy: &mut [f64],
+        targets: &[(f64, f64, f64)],
+        pairs: &[(u32, u32)],
+        ca: f64,
+        dt: f64,
+        margin: f64,
+    ) {
+        let n = x.len();
+        self.find_contacts(x, y, pairs, ca, dt, margin);
+        // Body n is the ground the walls belong to: infinite mass, never moves.
+        self.bodies.clear();
+        for i in 0..n {
+            self.bodies.push(Body {
+                vx: vx[i],
+                vy: vy[i],
+                w: self.w[i],
+                version: 1,
+            });
+        }
+        self.bodies.push(Body::default());
+        self.in_contact.clear();
+        self.in_contact.resize(n, false);
+        // Warm start: a contact that existed in the previous sub-step starts from its
+        // accumulated impulses (a first contact does not, `cpArbiterApplyCachedImpulse`).
+        for c in &mut self.contacts {
+            self.in_contact[c.a as usize] = true;
+            if (c.b as usize) < n {
+                self.in_contact[c.b as usize] = true;
+            }
+            if let Ok(p) = self.warm.binary_search_by_key(&c.key, |e| e.0) {
+                let (_, jn, jt) = self.warm[p];
+                c.jn = jn;
+                c.jt = jt;
+                apply(&mut self.bodies, c, jn, jt);
+            }
+        }
+        let jmax = MAX_FORCE * dt;
+        let tmax = MAX_TORQUE * dt;
+        self.active.clear();
+        for i in 0..n {
+            let d = &mut self.drive[i];
+            (d.tx, d.ty, d.tw) = targets[i];
+            let b = &mut self.bodies[i];
+            if self.in_contact[i] {
+                b.vx += d.px / MASS;
+                b.vy += d.py / MASS;
+                b.w += d.gear / MOMENT;
+                d.seen = 0;
+                self.active.push(i as u32);
+            } else {
+                // Alone, the joints converge in one iteration: the drive's force limit.
+                d.px = 0.0;
+                d.py = 0.0;
+                d.gear = 0.0;
+                drive(b, d, jmax, tmax);
+            }
+        }
+        if !self.contacts.is_empty() {
+            self.iterate(jmax, tmax);
+        }
+        for i in 0..n {
+            let b = &self.bodies[i];
+            vx[i] = b.vx;
+            vy[i] = b.vy;
+            self.w[i] = b.w;
+        }
+        self.warm.clear();
+        self.warm
+            .extend(self.contacts.iter().map(|c| (c.key, c.jn, c.jt)));
+        self.warm.sort_unstable_by_key(|e| e.0);
+    }
+
+    /// The contacts of this sub-step: pairs and walls whose gap is below `margin`.
+    fn find_contacts(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        pairs: &[(u32, u32)],
+        ca: f64,
+        dt: f64,
+        margin: f64,
+    ) {
+        let n = x.len();
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let reach = min_d + margin;
+        self.contacts.clear();
+        for &(i, j) in pairs {
+            let (a, b) = if i < j { (i, j) } else { (j, i) };
+            let (ia, ib) = (a as usize, b as usize);
+            let dx = x[ib] - x[ia];
+            let dy = y[ib] - y[ia];
+            let d2 = dx * dx + dy * dy;
+            if d2 >= reach * reach {
+                continue;
+            }
+            let d = d2.sqrt();
+            let (nx, ny) = if d > 0.0 {
+                (dx / d, dy / d)
+            } else {
+                (1.0, 0.0)
+            };
+            // Contact point halfway between the centres (equal radii): r1 = −r2 = d/2.
+            let r = 0.5 * d;
+            self.contacts.push(Contact {
+                key: (u64::from(a) << 32) | u64::from(b),
+                a,
+                b,
+                nx,
+                ny,
+                r1: r,
+                r2: -r,
+                inv_mb: 1.0 / MASS,
+                inv_ib: 1.0 / MOMENT,
+                n_mass: 0.5 * MASS,
+                t_mass: 1.0 / (2.0 / MASS + 2.0 * r * r / MOMENT),
+                allow: (d - min_d).max(0.0) / dt,
+                mu: ROBOT_FRICTION,
+                jn: 0.0,
+                jt: 0.0,
+                seen_a: 0,
+                seen_b: 0,
+            });
+        }
+        let quick = ca - margin;
+        for i in 0..n {
+            let (px, py) = (x[i], y[i]);
+            if px * px + py * py <= quick * quick {
+                continue;
+            }
+            for (k, &(nx, ny)) in WALL_NORMALS.iter().enumerate() {
+                let s = px * nx + py * ny - ca; // > 0: past the wall
+                if s <= -margin {
+                    continue;
+                }
+                // Contact point on the rim towards the wall, moved by half any penetration
+                // as in chipmunk's circle–polygon contact.
+                let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
+                self.contacts.push(Contact {
+                    key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
+                    a: i as u32,
+                    b: n as u32,
+                    nx,
+                    ny,
+                    r1: r,
+                    r2: 0.0,
+                    inv_mb: 0.0,
+                    inv_ib: 0.0,
+                    n_mass: MASS,
+                    t_mass: 1.0 / (1.0 / MASS + r * r / MOMENT),
+                    allow: (-s).max(0.0) / dt,
+                    mu: WALL_FRICTION,
+                    jn: 0.0,
+                    jt: 0.0,
+                    seen_a: 0,
+                    seen_b: 0,
+                });
+            }
+        }
+    }
+
+    /// [`SOLVER_ITERATIONS`] sequential-impulse iterations: every contact (normal, then
+    /// Coulomb friction bounded by μ times the accumulated normal impulse), then the joints
+    /// of the robots in contact. A constraint whose bodies did not change since its last
+    /// solve is skipped (it would apply nothing), and the solve ends once an iteration
+    /// changes nothing by more than [`CONVERGED`].
+    fn iterate(&mut self, jmax: f64, tmax: f64) {
+        let bodies = &mut self.bodies;
+        for _ in 0..SOLVER_ITERATIONS {
+            let mut any = false;
+            for c in &mut self.contacts {
+                let (a, b) = (c.a as usize, c.b as usize);
+                let (ba, bb) = (bodies[a], bodies[b]);
+                if ba.version == c.seen_a && bb.version == c.seen_b {
+                    continue;
+                }
+                let (tx, ty) = (-c.ny, c.nx);
+                // Relative velocity of the contact points, b minus a; the offsets are along
+                // n, so ω × r is along the tangent.
+                let spin = bb.w * c.r2 - ba.w * c.r1;
+                let rvx = bb.vx - ba.vx + tx * spin;
+                let rvy = bb.vy - ba.vy + ty * spin;
+                let vn = rvx * c.nx + rvy * c.ny;
+                let vt = rvx * tx + rvy * ty;
+                let (jn_old, jt_old) = (c.jn, c.jt);
+                let jn = jn_old - (vn + c.allow) * c.n_mass;
+                c.jn = if jn > 0.0 { jn } else { 0.0 };
+                let jt_max = c.mu * c.jn;
+                c.jt = within(jt_old - vt * c.t_mass, jt_max);
+                let (djn, djt) = (c.jn - jn_old, c.jt - jt_old);
+                apply(bodies, c, djn, djt);
+                if djn.abs() > CONVERGED || djt.abs() > CONVERGED {
+                    any = true;
+                    bodies[a].version += 1;
+                    if c.inv_mb > 0.0 {
+                        bodies[b].version += 1;
+                    }
+                }
+                c.seen_a = bodies[a].version;
+                c.seen_b = bodies[b].version;
+            }
+            for &i in &self.active {
+                let (b, d) = (&mut bodies[i as usize], &mut self.drive[i as usize]);
+                if d.seen == b.version {
+                    continue;
+                }
+                if drive(b, d, jmax, tmax) > CONVERGED {
+                    any = true;
+                    b.version += 1;
+                }
+                d.seen = b.version;
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+}
+
+/// One iteration of a robot's pivot joint (force-limited: its accumulated impulse is
+/// clamped to `jmax` in length) and gear joint (clamped to `tmax`), both pure velocity
+/// constraints towards the control body; returns the largest impulse change.
+#[inline]
+fn drive(b: &mut Body, d: &mut Drive, jmax: f64, tmax: f64) -> f64 {
+    let (ox, oy) = (d.px, d.py);
+    let (mut jx, mut jy) = (ox + MASS * (d.tx - b.vx), oy + MASS * (d.ty - b.vy));
+    let len2 = jx * jx + jy * jy;
+    if len2 > jmax * jmax {
+        let k = jmax / len2.sqrt();
+        jx *= k;
+        jy *= k;
+    }
+    b.vx += (jx - ox) / MASS;
+    b.vy += (jy - oy) / MASS;
+    (d.px, d.py) = (jx, jy);
+    let og = d.gear;
+    d.gear = within(og + MOMENT * (d.tw - b.w), tmax);
+    b.w += (d.gear - og) / MOMENT;
+    let (cx, cy, cg) = ((jx - ox).abs(), (jy - oy).abs(), (d.gear - og).abs());
+    if cx > cy && cx > cg {
+        cx
+    } else if cy > cg {
+        cy
+    } else {
+        cg
+    }
+}
+
+/// `v` clamped to [−m, m] (m ≥ 0), without `f64::clamp`'s argument check.
+#[inline]
+fn within(v: f64, m: f64) -> f64 {
+    if v > m {
+        m
+    } else if v < -m {
+        -m
+    } else {
+        v
+    }
+}
+
+/// Apply a contact impulse (normal `jn`, tangential `jt`) to body a (minus) and b (plus),
+/// as chipmunk's `apply_impulses`; the offsets lie along n, so r × J = r·jt.
+#[inline]
+fn apply(bodies: &mut [Body], c: &Contact, jn: f64, jt: f64) {
+    let (tx, ty) = (-c.ny, c.nx);
+    let jx = c.nx * jn + tx * jt;
+    let jy = c.ny * jn + ty * jt;
+    let a = &mut bodies[c.a as usize];
+    a.vx -= jx / MASS;
+    a.vy -= jy / MASS;
+    a.w -= c.r1 * jt / MOMENT;
+    let b = &mut bodies[c.b as usize];
+    b.vx += jx * c.inv_mb;
+    b.vy += jy * c.inv_mb;
+    b.w += c.r2 * jt * c.inv_ib;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arena::{Arena, CENTRE_APOTHEM};
+    use crate::noise::NoiseModel;
+    use crate::World;
+    use bt_runtime::Actuators;
+    use std::f64::consts::PI;
+
+    fn grey(_: f64, _: f64) -> f64 {
+        crate::mission::GREY
+    }
+
+    /// One tick with per-robot wheel speeds (cm/s).
+    fn tick(w: &mut World, wheels: &[(f64, f64)]) {
+        let a: Vec<Actuators> = wheels
+            .iter()
+            .map(|&(l, r)| Actuators {
+                left_cm_s: l,
+                right_cm_s: r,
+                signal: 0,
+            })
+            .collect();
+        w.act(&a);
+        w.integrate_and_collide();
+        w.sense(0, &grey);
+    }
+
+    fn world(poses: &[(f64, f64, f64)]) -> World {
+        World::new(Arena::standard(), NoiseModel::none(), 1, poses)
+    }
+
+    #[test]
+    fn the_constants_are_dynamics2d_s() {
+        assert!((MOMENT - 0.00098).abs() < 1e-15);
+        assert!((MAX_ACCEL - 3.75).abs() < 1e-12);
+        // The gear joint reaches the fastest turn the wheels ask (24 cm/s apart) within
+        // one sub-step.
+        const { assert!(MAX_TORQUE * TICK / SUBSTEPS as f64 / MOMENT > 0.24 / 0.053) };
+    }
+
+    #[test]
+    fn a_robot_pushes_a_standing_one_at_half_speed() {
+        // A hits B at 12 cm/s; B's wheels are stopped (its joint holds it with 1.5 N). The
+        // inelastic impact shares the momentum, then both joints saturate with opposite
+        // impulses, so the pair keeps half the impact speed.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.1, 0.0, 0.0)]);
+        for _ in 0..5 {
+            tick(&mut w, &[(12.0, 12.0), (0.0, 0.0)]);
+        }
+        let (xa, xb) = (w.x[0], w.x[1]);
+        for _ in 0..10 {
+            tick(&mut w, &[(12.0, 12.0), (0.0, 0.0)]);
+            assert!(w.valid());
+        }
+        let (da, db) = (w.x[0] - xa, w.x[1] - xb);
+        assert!((da - 0.06).abs() < 0.003, "A moved {da} m in 1 s");
+        assert!((db - da).abs() < 1e-4, "B moved {db} m, A {da} m");
+        assert!(
+            (w.x[1] - w.x[0] - 2.0 * ROBOT_RADIUS).abs() < 1e-4,
+            "in contact"
+        );
+        assert!(w.y[0].abs() < 1e-12 && w.y[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_spinning_robot_drags_the_one_that_presses_on_it() {
+        // A presses on B (+x); B spins counter-clockwise in place, so its rim at the
+        // contact moves towards −y: friction drags A's front towards −y and B towards +y.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0)]);
+        for _ in 0..10 {
+            tick(&mut w, &[(12.0, 12.0), (-12.0, 12.0)]);
+            assert!(w.valid());
+        }
+        assert!(w.y[0] < -1e-3, "A dragged sideways: y = {}", w.y[0]);
+        assert!(w.y[1] > 1e-3, "B pushed the other way: y = {}", w.y[1]);
+        // Without a normal force there is no friction: B spinning next to a robot that
+        // does not press on it leaves that robot where it is.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0)]);
+        for _ in 0..10 {
+            tick(&mut w, &[(0.0, 0.0), (-12.0, 12.0)]);
+        }
+        assert_eq!((w.x[0], w.y[0]), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_robot_slides_along_a_wall_it_drives_into() {
+        // Heading 45° into the wall x = CENTRE_APOTHEM: the wall stops the normal part and
+        // its low friction (μ = 0.07) lets the robot slide on at most of the tangential part.
+        let mut w = world(&[(CENTRE_APOTHEM - 0.02, 0.0, PI / 4.0)]);
+        for _ in 0..10 {
+            tick(&mut w, &[(12.0, 12.0)]);
+        }
+        let y0 = w.y[0];
+        for _ in 0..5 {
+            tick(&mut w, &[(12.0, 12.0)]);
+            assert!(w.arena.wall_excess(w.x[0], w.y[0]) <= OVERLAP_TOL);
+        }
+        let vt = (w.y[0] - y0) / 0.5;
+        let free = 0.12 * (PI / 4.0).sin();
+        assert!(vt > 0.7 * free && vt <= free + 1e-9, "slides at {vt} m/s");
+        assert!((w.x[0] - CENTRE_APOTHEM).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_dense_jam_never_overlaps() {
+        // 19 robots packed 1 mm apart in a hexagon near the wall, all driving towards the
+        // wall at full speed while turning: the solver's residuals are projected away.
+        let mut poses = Vec::new();
+        let s = 2.0 * ROBOT_RADIUS + 0.001;
+        for q in -2i32..=2 {
+            for r in -2i32..=2 {
+                if (q + r).abs() > 2 {
+                    continue;
+                }
+                let x = 0.9 + s * (q as f64 + 0.5 * r as f64);
+                let y = s * 0.75f64.sqrt() * r as f64;
+                poses.push((x, y, 0.3 * q as f64));
+            }
+        }
+        let mut w = world(&poses);
+        assert!(w.valid());
+        let wheels: Vec<(f64, f64)> = (0..poses.len())
+            .map(|i| {
+                if i % 3 == 0 {
+                    (12.0, 8.0)
+                } else {
+                    (12.0, 12.0)
+                }
+            })
+            .collect();
+        for t in 0..300 {
+            tick(&mut w, &wheels);
+            assert!(w.valid(), "overlap at tick {t}");
+        }
+    }
+}
