@@ -155,6 +155,26 @@ impl Physics {
     ) {
         let n = x.len();
         self.find_contacts(x, y, pairs, ca, dt, margin);
+        let jmax = MAX_FORCE * dt;
+        let tmax = MAX_TORQUE * dt;
+        if self.contacts.is_empty() {
+            // Every robot alone: the drive's force limits, nothing to warm-start next time.
+            for i in 0..n {
+                let d = &mut self.drive[i];
+                (d.tx, d.ty, d.tw) = targets[i];
+                (d.px, d.py, d.gear) = (0.0, 0.0, 0.0);
+                let mut b = Body {
+                    vx: vx[i],
+                    vy: vy[i],
+                    w: self.w[i],
+                    version: 0,
+                };
+                drive(&mut b, d, jmax, tmax);
+                (vx[i], vy[i], self.w[i]) = (b.vx, b.vy, b.w);
+            }
+            self.warm.clear();
+            return;
+        }
         // Body n is the ground the walls belong to: infinite mass, never moves.
         self.bodies.clear();
         for i in 0..n {
@@ -182,8 +202,6 @@ impl Physics {
                 apply(&mut self.bodies, c, jn, jt);
             }
         }
-        let jmax = MAX_FORCE * dt;
-        let tmax = MAX_TORQUE * dt;
         self.active.clear();
         for i in 0..n {
             let d = &mut self.drive[i];
@@ -203,9 +221,7 @@ impl Physics {
                 drive(b, d, jmax, tmax);
             }
         }
-        if !self.contacts.is_empty() {
-            self.iterate(jmax, tmax);
-        }
+        self.iterate(jmax, tmax);
         for i in 0..n {
             let b = &self.bodies[i];
             vx[i] = b.vx;
