@@ -64,8 +64,8 @@
 //!   *at the start of the tick* (world frame) and the turning rate to (r − l)/0.053 (both 0
 //!   when the wheels stop). A pivot joint (max force 1.5 N) and a gear joint (max torque
 //!   1.5 N·m), without position correction, drag the body (0.4 kg, moment m·(2r)²/2) towards
-//!   them: alone, a robot accelerates at 3.75 m/s² (a start from rest loses ≈ 2 mm) and turns
-//!   at once.
+//!   them: alone, a robot accelerates at 3.75 m/s² (a start from rest loses 2.55 mm: the
+//!   first sub-step still moves with the old velocity) and turns at once.
 //! - **Contacts**: inelastic (e = 0), Coulomb friction with μ = the product of the shapes'
 //!   coefficients: 0.7 × 0.7 between e-pucks, 0.7 × 0.1 against the walls (static boxes).
 //!   Friction acts on the slip of the touching rims (centres' slide plus spin), its
@@ -92,7 +92,8 @@
 //! (group-nc on stop, 200 seeds), keeping chipmunk's overlaps instead (mean depth 0.3 mm,
 //! at most 2.3 mm) changes the mean by less than two standard errors; the projection model
 //! btc used before, which moved bodies apart and cut the slide by μ times the correction,
-//! was 800 points (16 standard errors) stiller than the impulse solver (see `examples/one.rs`).
+//! was 800 points (11 standard errors of the difference) stiller than the impulse solver
+//! (`examples/one.rs` measures these).
 //!
 //! # Randomness
 //!
