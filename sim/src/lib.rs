@@ -93,7 +93,7 @@
 //! at most 2.3 mm) changes the mean by less than two standard errors; the projection model
 //! btc used before, which moved bodies apart and cut the slide by μ times the correction,
 //! was 800 points (11 standard errors of the difference) stiller than the impulse solver
-//! (`examples/one.rs` measures these).
+//! (measured with `examples/one.rs`).
 //!
 //! # Randomness
 //!
