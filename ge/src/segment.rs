@@ -5,12 +5,12 @@
 //! run (perhaps empty, with the separators around it as flags), then one non-terminal or
 //! none. A step writes the run with a fixed-size copy and expands the non-terminal: `codon
 //! mod k`, then either push the production's other segments and go on with its first
-//! (held apart from the stack, so the next step does not wait for a store and a load), or,
-//! when every choice of the rule is a terminal run (`digit`, `c_control`), write that run
-//! too and pop. A segment without a non-terminal writes its run and pops. Those branches
-//! follow the grammar's shape, which the branch predictor learns; choosing between pop
-//! and push with conditional moves instead measured slower, as the dependency chain then
-//! waits for both sides.
+//! (held apart from the stack), or, when every choice of the rule is a terminal run
+//! (`digit`, `c_control`) or a run then such a rule (`int_1_100`), write it all and pop.
+//! A segment without a non-terminal writes its run and pops. These branches follow the
+//! grammar's shape, which the branch predictor largely learns; choosing between pop and
+//! push with conditional moves instead measured 12 % slower, every step then doing the
+//! work of both.
 //!
 //! A segment carries what its non-terminal's expansion needs (first production, `k`, the
 //! fast-modulo constant, the count limit), so the loop never looks a rule up. Unit rules
@@ -35,8 +35,6 @@ pub(crate) const SEP_A: u32 = 48;
 pub(crate) const HAS_LIT: u32 = 49;
 /// A separator is pending after the run, before the non-terminal.
 pub(crate) const SEP_B: u32 = 50;
-/// The non-terminal reads a codon (every real one does; "none" does not).
-pub(crate) const CONSUME: u32 = 51;
 /// No non-terminal: continue with the segment on top of the stack.
 pub(crate) const POP: u64 = 1 << 52;
 /// The stack's bottom: the derivation is complete.
@@ -66,8 +64,9 @@ pub(crate) struct Seg {
 /// A production: its first segment, the ids of the others in reverse (as they are pushed),
 /// and how many there are. One cache line.
 ///
-/// The tables below have power-of-two lengths, so that the loop indexes them through a
-/// mask and needs no bounds check.
+/// `segs` and `runs` below have power-of-two lengths, so that the loop indexes them
+/// through a mask, without a bounds check; `prods` is indexed plainly (a mask there
+/// measured 4 % slower than the predicted check).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Prod {
@@ -267,7 +266,6 @@ impl Segments {
                         w: bits
                             | h.first_prod as u64
                             | (h.n_prods as u64) << K_SHIFT
-                            | 1 << CONSUME
                             | (sp.units as u64 + 1) << ADV_SHIFT
                             | if flat_rule(g, &specs, nt, true) {
                                 FLAT
