@@ -10,12 +10,12 @@
 //!   fitness = phenotype length (PonyGE2: 6 823 children/s).
 //!
 //! Mapping, measured 2026-12-14 on this 2-core machine shared with other jobs (load
-//! average 2.4–3.7): each cell is the range of the medians (7 samples each) of 5 to 11
+//! average 2.0–3.7): each cell is the range of the medians (7 samples each) of 7 to 12
 //! runs, A/B interleaved with the mapper of 82b5896 built with this same bench:
 //!
 //! | | 82b5896 | segment loop (b15a742) | + text not re-validated (7a18521) |
 //! |---|---|---|---|
-//! | 100 000 genomes, cold | 2.03–2.20 M/s (×47–51) | 2.45–2.72 M/s (×56–63) | 2.64–2.74 M/s (×61–63) |
+//! | 100 000 genomes, cold | 2.03–2.47 M/s (×47–57) | 2.45–2.72 M/s (×56–63) | 2.64–2.97 M/s (×61–68) |
 //! | 1000 genomes in cache | 3.36–3.51 M/s (×77–81) | 4.67–5.00 M/s (×107–115) | 5.00–5.34 M/s (×115–123) |
 //! | instructions per mapping | 3 049 | 2 457 | 2 329 |
 //!
