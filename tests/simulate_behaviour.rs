@@ -7,9 +7,13 @@ use swarm_sim::{run_batch, MissionKind, RunConfig};
 const SEEDS: u64 = 20;
 
 fn objectives(src: &str, mission: MissionKind) -> Vec<f64> {
+    objectives_over(src, mission, SEEDS)
+}
+
+fn objectives_over(src: &str, mission: MissionKind, n: u64) -> Vec<f64> {
     let tree = bt_grammar::parse_and_check(src).expect("test tree must check");
     let program = Program::new(&tree, Profile::paper());
-    let seeds: Vec<u64> = (1..=SEEDS).collect();
+    let seeds: Vec<u64> = (1..=n).collect();
     run_batch(&program, &Interpreter, &RunConfig::new(mission, 1), &seeds)
         .into_iter()
         .map(|r| r.expect("placement").objective)
@@ -53,13 +57,23 @@ fn marker_aggregation_stop_on_black_beats_exploring_and_stopping() {
     let explore = objectives("selector { exploration(tau = 50) }", m);
     let stop = objectives("selector { stop }", m);
     assert_clearly_above(&latch, &explore, "stop-on-black vs exploration");
-    // Only 2 standard errors here, not 4: with noisy ground sensors the filtered reading
-    // drops from black to grey in ~16 % of ticks (each value is < 0.03 with p = 0.8 and
-    // 11 of 15 are needed), the robot then explores a step, and stopped robots slowly
-    // wander off the marker, while `stop` keeps the ~11 % of robots that start in the
-    // area there for the whole run. ARGoS shows the same world: `grey-walk`, the same
-    // stand-on-black logic, scores 8514 there against 5228 for exploration.
-    assert_above(&latch, &stop, 2.0, "stop-on-black vs stop");
+    // Against `stop`, 20 seeds show the order but cannot show it clearly: with noisy
+    // ground sensors the filtered reading drops from black to grey in ~16 % of ticks (each
+    // value is < 0.03 with p = 0.8 and 11 of 15 are needed), the robot then explores a
+    // step, and explorers push stopped robots off the marker (the contact solver lets a
+    // 1.5 N drive shove a standing e-puck), while `stop` keeps the ~11 % of robots that
+    // start in the area there for the whole run; `stop`'s score varies a lot with the
+    // placement. ARGoS shows the same world: `grey-walk`, the same stand-on-black logic,
+    // scores 8514 there against 5228 for exploration. So: above on the 20 seeds (by 10 %
+    // of stop's mean), and clearly above (4 standard errors) on 100.
+    assert_above(&latch, &stop, 0.0, "stop-on-black vs stop, 20 seeds");
+    let latch_100 = objectives_over(
+        "selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 50) }",
+        m,
+        100,
+    );
+    let stop_100 = objectives_over("selector { stop }", m, 100);
+    assert_clearly_above(&latch_100, &stop_100, "stop-on-black vs stop, 100 seeds");
     assert!(latch.iter().all(|&f| (0.0..=50_000.0).contains(&f)));
 }
 
