@@ -12,6 +12,8 @@ pub struct Grid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Scratch of [`Grid::build`]'s counting sort (kept: a tick allocates nothing).
+    fill: Vec<u32>,
 }
 
 impl Grid {
@@ -25,16 +27,20 @@ impl Grid {
             start: vec![0; side * side + 1],
             order: Vec::new(),
             cell_of: Vec::new(),
+            fill: Vec::new(),
         }
     }
 
+    /// The cell coordinate of `v`: ⌊(v − origin)/cell⌋ clamped to the grid. For a quotient
+    /// of at least 1 the truncating cast is the floor, and anything below 1 (or NaN) is
+    /// cell 0, so no `floor` call is needed.
     #[inline]
     fn coord(&self, v: f64) -> usize {
-        let c = ((v - self.origin) / self.cell).floor();
-        if c <= 0.0 {
-            0
-        } else {
+        let c = (v - self.origin) / self.cell;
+        if c >= 1.0 {
             (c as usize).min(self.side - 1)
+        } else {
+            0
         }
     }
 
@@ -43,8 +49,8 @@ impl Grid {
         let n = x.len();
         self.cell_of.clear();
         self.start.iter_mut().for_each(|s| *s = 0);
-        for i in 0..n {
-            let c = self.coord(y[i]) * self.side + self.coord(x[i]);
+        for (&xi, &yi) in x.iter().zip(y) {
+            let c = self.coord(yi) * self.side + self.coord(xi);
             self.cell_of.push(c as u32);
             self.start[c + 1] += 1;
         }
@@ -52,21 +58,22 @@ impl Grid {
             self.start[c + 1] += self.start[c];
         }
         self.order.resize(n, 0);
-        let mut fill = self.start.clone();
-        for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            self.order[fill[c] as usize] = i as u32;
-            fill[c] += 1;
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.fill[c as usize];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
         }
-    }
-
-    #[inline]
-    fn cell(&self, c: usize) -> &[u32] {
-        &self.order[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
     /// Calls `f(i, j, d²)` once for every unordered pair closer than `max_dist`, with
     /// `i < j`. The visiting order depends only on the poses.
+    ///
+    /// Each pair is seen once: for every robot of cell (cx, cy), the later robots of its
+    /// own cell, then the cells (cx + 1, cy), (cx − 1, cy + 1), (cx, cy + 1), (cx + 1,
+    /// cy + 1). Cells are stored row by row, so the first two groups are one contiguous
+    /// run of `order` and the last three another.
     pub fn for_each_pair(
         &self,
         x: &[f64],
@@ -75,35 +82,53 @@ impl Grid {
         mut f: impl FnMut(u32, u32, f64),
     ) {
         let lim2 = max_dist * max_dist;
-        let side = self.side as isize;
-        // Each pair once: own cell (later entries only), then 4 of the 8 neighbours.
-        const FORWARD: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+        let side = self.side;
+        let at = |c: usize| self.start[c] as usize;
         for cy in 0..side {
             for cx in 0..side {
-                let here = self.cell((cy * side + cx) as usize);
-                for (a, &i) in here.iter().enumerate() {
+                let c = cy * side + cx;
+                let (first, last) = (at(c), at(c + 1));
+                if first == last {
+                    continue;
+                }
+                let row_end = if cx + 1 < side { at(c + 2) } else { last };
+                let above = if cy + 1 < side {
+                    let lo = c + side - usize::from(cx > 0);
+                    let hi = c + side + usize::from(cx + 1 < side);
+                    &self.order[at(lo)..at(hi + 1)]
+                } else {
+                    &[]
+                };
+                for a in first..last {
+                    let i = self.order[a];
                     let (xi, yi) = (x[i as usize], y[i as usize]);
-                    for &j in &here[a + 1..] {
+                    let mut visit = |j: u32| {
                         let d2 = (x[j as usize] - xi).powi(2) + (y[j as usize] - yi).powi(2);
                         if d2 < lim2 {
                             f(i.min(j), i.max(j), d2);
                         }
+                    };
+                    for &j in &self.order[a + 1..row_end] {
+                        visit(j);
                     }
-                    for (dx, dy) in FORWARD {
-                        let (nx, ny) = (cx + dx, cy + dy);
-                        if nx < 0 || ny < 0 || nx >= side || ny >= side {
-                            continue;
-                        }
-                        for &j in self.cell((ny * side + nx) as usize) {
-                            let d2 = (x[j as usize] - xi).powi(2) + (y[j as usize] - yi).powi(2);
-                            if d2 < lim2 {
-                                f(i.min(j), i.max(j), d2);
-                            }
-                        }
+                    for &j in above {
+                        visit(j);
                     }
                 }
             }
         }
+    }
+
+    /// Appends `(i, j, d²)` for every pair closer than `max_dist`, in the order of
+    /// [`Grid::for_each_pair`].
+    pub fn pairs_within(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        max_dist: f64,
+        out: &mut Vec<(u32, u32, f64)>,
+    ) {
+        self.for_each_pair(x, y, max_dist, |i, j, d2| out.push((i, j, d2)));
     }
 
     /// Calls `f(k)` for every robot in the 3 × 3 cells around the point.
@@ -112,7 +137,8 @@ impl Grid {
         let side = self.side as isize;
         for ny in (cy - 1).max(0)..=(cy + 1).min(side - 1) {
             for nx in (cx - 1).max(0)..=(cx + 1).min(side - 1) {
-                for &k in self.cell((ny * side + nx) as usize) {
+                let c = (ny * side + nx) as usize;
+                for &k in &self.order[self.start[c] as usize..self.start[c + 1] as usize] {
                     f(k as usize);
                 }
             }
@@ -145,5 +171,52 @@ mod tests {
             }
         }
         assert_eq!(got, want);
+    }
+
+    /// The visiting order of the cell-by-cell neighbour scan (own cell's later robots,
+    /// then the 4 forward cells), which the contact list and hence the physics depend on.
+    fn reference_order(g: &Grid, x: &[f64], y: &[f64], lim: f64) -> Vec<(u32, u32, u64)> {
+        let side = g.side as isize;
+        let cell = |c: usize| &g.order[g.start[c] as usize..g.start[c + 1] as usize];
+        let mut out = Vec::new();
+        for cy in 0..side {
+            for cx in 0..side {
+                let here = cell((cy * side + cx) as usize);
+                for (a, &i) in here.iter().enumerate() {
+                    let (xi, yi) = (x[i as usize], y[i as usize]);
+                    let mut others: Vec<u32> = here[a + 1..].to_vec();
+                    for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                        let (nx, ny) = (cx + dx, cy + dy);
+                        if nx >= 0 && ny >= 0 && nx < side && ny < side {
+                            others.extend_from_slice(cell((ny * side + nx) as usize));
+                        }
+                    }
+                    for j in others {
+                        let d2 = (x[j as usize] - xi).powi(2) + (y[j as usize] - yi).powi(2);
+                        if d2 < lim * lim {
+                            out.push((i.min(j), i.max(j), d2.to_bits()));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn pairs_come_in_the_cell_scan_order() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for (n, extent) in [(20, 1.3), (300, 3.2), (7, 0.4)] {
+            let x: Vec<f64> = (0..n).map(|_| rng.random_range(-extent..extent)).collect();
+            let y: Vec<f64> = (0..n).map(|_| rng.random_range(-extent..extent)).collect();
+            let mut g = Grid::new(extent, 0.75);
+            g.build(&x, &y);
+            let mut got = Vec::new();
+            g.pairs_within(&x, &y, 0.735, &mut got);
+            let got: Vec<_> = got.iter().map(|&(i, j, d2)| (i, j, d2.to_bits())).collect();
+            let want = reference_order(&g, &x, &y, 0.735);
+            assert!(!want.is_empty());
+            assert_eq!(got, want, "n = {n}");
+        }
     }
 }

@@ -15,7 +15,7 @@ use crate::noise::NoiseModel;
 use crate::rng::{loss_threshold, message_lost, stream, stream_key, Purpose};
 use crate::sensing::Sensing;
 use bt_runtime::{Actuators, RabPacket, RawSensors};
-use rand::Rng;
+use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -57,7 +57,7 @@ pub const RAB_RANGE: f64 = 0.7;
 /// Centre distance within which another robot may be hit by a proximity ray.
 const PROX_REACH: f64 = PROX_RING + PROX_RANGE + ROBOT_RADIUS;
 /// A robot can block a message to receiver r only if its centre is within range + radius
-/// of r.
+/// of r: the grid's cells are larger, so the occluders are in the cells around r.
 const OCCLUDER_REACH: f64 = RAB_RANGE + ROBOT_RADIUS;
 /// Pairs closer than this at sensing time are kept as contact candidates for the next
 /// tick's physics (enough for relative speeds up to 2·0.25 m/s).
@@ -131,10 +131,13 @@ pub struct World {
     near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
     rab: Vec<(u32, u32, f64)>,
-    /// Pairs within `OCCLUDER_REACH` at this sensing, and their CSR adjacency
-    /// (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours with distances).
+    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and their CSR
+    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours with
+    /// distances).
     reach_pairs: Vec<(u32, u32, f64)>,
     adj_start: Vec<u32>,
+    /// Scratch of the adjacency's counting sort.
+    adj_fill: Vec<u32>,
     adj: Vec<(u32, f64)>,
     /// Per robot, per ray: closest hit distance this tick.
     prox_dist: Vec<[f64; 8]>,
@@ -178,11 +181,12 @@ impl World {
             signal: vec![0; n],
             sensors: vec![RawSensors::default(); n],
             sensing: Sensing::ALL,
-            grid: Grid::new(arena.circumradius(), RAB_RANGE + ROBOT_RADIUS + 0.015),
+            grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
             near_pairs: Vec::new(),
             rab: Vec::new(),
             reach_pairs: Vec::new(),
             adj_start: vec![0; n + 1],
+            adj_fill: Vec::new(),
             adj: Vec::new(),
             prox_dist: vec![[f64::INFINITY; 8]; n],
             cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
@@ -452,12 +456,32 @@ impl World {
 
     /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
     /// mission's floor colour; `tick` keys the message-loss draws.
-    pub fn sense(&mut self, tick: u32, floor: &dyn Fn(f64, f64) -> f64) {
-        let n = self.len();
+    pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
         self.grid.build(&self.x, &self.y);
-        self.near_pairs.clear();
-        for i in 0..n {
+        self.prepare();
+        let Sensing {
+            proximity,
+            ground,
+            messages,
+        } = self.sensing;
+        self.pair_pass(tick, proximity, messages);
+        if proximity {
+            self.cast_at_walls();
+        }
+        // Occlusion needs the neighbours of a receiver only if a message survived the loss.
+        if !self.rab.is_empty() {
+            self.build_adjacency();
+            self.deliver_messages();
+        }
+        if proximity || ground {
+            self.add_noise(ground, floor);
+        }
+    }
+
+    /// Per robot: heading trigonometry, ray directions, cleared hits and packets.
+    fn prepare(&mut self) {
+        for i in 0..self.len() {
             let (s, c) = self.sin_cos(i);
             // The ray directions depend on the heading only: kept while it does not change.
             if self.rays_of[i].to_bits() != self.theta[i].to_bits() || self.theta[i].is_nan() {
@@ -469,71 +493,73 @@ impl World {
             self.prox_dist[i] = [f64::INFINITY; 8];
             self.sensors[i].packets.clear();
         }
-        // One pass over the pairs within RAB range: message candidates (loss drawn first,
-        // it is cheap and drops 85 %), and proximity candidates. Without reception the
-        // pass shrinks to the proximity reach (or the contact candidates); the grid visits
-        // the same pairs in the same order, so the contact list is the same.
+    }
+
+    /// One pass over the pairs within occluder reach, in the grid's order: contact
+    /// candidates, message candidates (the loss is drawn first: it is cheap and drops
+    /// 85 %, so most candidates never reach the occlusion test) and proximity hits.
+    /// Without reception the pass shrinks to the proximity reach (or the contact
+    /// candidates); the grid visits the same pairs in the same order, so the contact list
+    /// is the same.
+    fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
+        self.near_pairs.clear();
         self.rab.clear();
         self.reach_pairs.clear();
-        let Sensing {
-            proximity,
-            ground,
-            messages,
-        } = self.sensing;
-        {
-            let (x, y) = (&self.x, &self.y);
-            let key = self.loss_key;
-            let th = self.loss_threshold;
-            let rab = &mut self.rab;
-            let reach = &mut self.reach_pairs;
-            let near = &mut self.near_pairs;
-            let prox = &mut self.prox_dist;
-            let rays = &self.rays;
-            if messages {
-                self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
-                    let d = d2.sqrt();
-                    reach.push((i, j, d));
-                    if d < NEAR {
-                        near.push((i, j));
-                    }
-                    if d >= RAB_RANGE {
-                        return;
-                    }
-                    if !message_lost(key, tick, i, j, th) {
-                        rab.push((j, i, d));
-                    }
-                    if !message_lost(key, tick, j, i, th) {
-                        rab.push((i, j, d));
-                    }
-                    if proximity && d < PROX_REACH {
-                        let (i, j) = (i as usize, j as usize);
-                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
-                    }
-                });
-            } else {
-                let lim = if proximity {
-                    PROX_REACH.max(NEAR)
-                } else {
-                    NEAR
-                };
-                self.grid.for_each_pair(x, y, lim, |i, j, d2| {
-                    if d2 < NEAR * NEAR {
-                        near.push((i, j));
-                    }
-                    if proximity && d2 < PROX_REACH * PROX_REACH {
-                        let (i, j) = (i as usize, j as usize);
-                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
-                    }
-                });
+        let lim = if messages {
+            OCCLUDER_REACH
+        } else if proximity {
+            PROX_REACH.max(NEAR)
+        } else {
+            NEAR
+        };
+        self.grid
+            .pairs_within(&self.x, &self.y, lim, &mut self.reach_pairs);
+        let (x, y) = (&self.x, &self.y);
+        let (rays, prox) = (&self.rays, &mut self.prox_dist);
+        if !messages {
+            for &(i, j, d2) in &self.reach_pairs {
+                if d2 < NEAR * NEAR {
+                    self.near_pairs.push((i, j));
+                }
+                if proximity && d2 < PROX_REACH * PROX_REACH {
+                    let (i, j) = (i as usize, j as usize);
+                    cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+                    cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+                }
+            }
+            return;
+        }
+        let (key, th) = (self.loss_key, self.loss_threshold);
+        for pair in self.reach_pairs.iter_mut() {
+            let (i, j, d2) = *pair;
+            let d = d2.sqrt();
+            pair.2 = d;
+            if d < NEAR {
+                self.near_pairs.push((i, j));
+            }
+            if d >= RAB_RANGE {
+                continue;
+            }
+            if !message_lost(key, tick, i, j, th) {
+                self.rab.push((j, i, d));
+            }
+            if !message_lost(key, tick, j, i, th) {
+                self.rab.push((i, j, d));
+            }
+            if proximity && d < PROX_REACH {
+                let (i, j) = (i as usize, j as usize);
+                cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+                cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
             }
         }
-        // Walls, only for robots whose rays can reach them.
+    }
+
+    /// Proximity hits on the walls, only for robots whose rays can reach them.
+    fn cast_at_walls(&mut self) {
         let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
-        for i in 0..n {
+        for i in 0..self.len() {
             let (x, y) = (self.x[i], self.y[i]);
-            if !proximity || x * x + y * y < wall_reach * wall_reach {
+            if x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
             // Only the one or two walls within the rays' reach can be hit.
@@ -559,26 +585,36 @@ impl World {
                 }
             }
         }
-        // Adjacency of the pairs within occluder reach (only needed if a message survived).
-        if !self.rab.is_empty() {
-            self.adj_start.iter_mut().for_each(|c| *c = 0);
-            for &(i, j, _) in &self.reach_pairs {
-                self.adj_start[i as usize + 1] += 1;
-                self.adj_start[j as usize + 1] += 1;
-            }
-            for i in 0..n {
-                self.adj_start[i + 1] += self.adj_start[i];
-            }
-            self.adj.resize(self.adj_start[n] as usize, (0, 0.0));
-            let mut fill: Vec<u32> = self.adj_start[..n].to_vec();
-            for &(i, j, d) in &self.reach_pairs {
-                self.adj[fill[i as usize] as usize] = (j, d);
-                fill[i as usize] += 1;
-                self.adj[fill[j as usize] as usize] = (i, d);
-                fill[j as usize] += 1;
-            }
+    }
+
+    /// CSR adjacency of the pairs within occluder reach: robot i's neighbours and their
+    /// distances are `adj[adj_start[i]..adj_start[i + 1]]`.
+    fn build_adjacency(&mut self) {
+        let n = self.len();
+        self.adj_start.clear();
+        self.adj_start.resize(n + 1, 0);
+        for &(i, j, _) in &self.reach_pairs {
+            self.adj_start[i as usize + 1] += 1;
+            self.adj_start[j as usize + 1] += 1;
         }
-        // Occlusion of the surviving messages, then packets in sender order.
+        for i in 0..n {
+            self.adj_start[i + 1] += self.adj_start[i];
+        }
+        self.adj.resize(self.adj_start[n] as usize, (0, 0.0));
+        self.adj_fill.clear();
+        self.adj_fill.extend_from_slice(&self.adj_start[..n]);
+        for &(i, j, d) in &self.reach_pairs {
+            let slot = &mut self.adj_fill[i as usize];
+            self.adj[*slot as usize] = (j, d);
+            *slot += 1;
+            let slot = &mut self.adj_fill[j as usize];
+            self.adj[*slot as usize] = (i, d);
+            *slot += 1;
+        }
+    }
+
+    /// Occlusion of the surviving messages, then each receiver's packets in sender order.
+    fn deliver_messages(&mut self) {
         for &(r, s, d) in &self.rab {
             let (r, s) = (r as usize, s as usize);
             if self.occluded(s, r, d) {
@@ -596,35 +632,52 @@ impl World {
                 signal: self.signal[s],
             });
         }
-        let (pn, gn) = (self.noise.proximity, self.noise.ground);
-        if messages {
-            for s in &mut self.sensors {
+        for s in &mut self.sensors {
+            if s.packets.len() > 1 {
                 s.packets.sort_unstable_by_key(|p| p.sender);
             }
         }
-        if !proximity && !ground {
-            // The noise stream of these sensors is theirs alone: nothing to keep in step.
-            return;
-        }
-        for i in 0..n {
-            let sensors = &mut self.sensors[i];
-            let rng = &mut self.sensor_rng[i];
-            // A skipped sensor still takes its noise draws: proximity and ground share the
-            // robot's stream, so the other keeps exactly the draws it would have had.
+    }
+
+    /// The proximity curve and the ground colours, plus their uniform noise.
+    ///
+    /// A skipped sensor still takes its noise draws: proximity and ground share the
+    /// robot's stream, so the other keeps exactly the draws it would have had. With both
+    /// noise levels on, the 11 draws of a robot are taken as one 88-byte block of the
+    /// stream: the same words, in the same order, as 11 separate `random::<f64>()` calls.
+    fn add_noise<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, ground: bool, floor: &F) {
+        let (pn, gn) = (self.noise.proximity, self.noise.ground);
+        let batched = pn > 0.0 && gn > 0.0;
+        for i in 0..self.len() {
+            let mut v = [0.0; NOISE_DRAWS];
             for k in 0..8 {
-                let v = proximity_value(self.prox_dist[i][k]);
-                sensors.proximity[k] = add_uniform(v, pn, rng);
+                v[k] = proximity_value(self.prox_dist[i][k]);
             }
-            let (c, s) = (self.cos[i], self.sin[i]);
-            for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
-                let g = if ground {
+            if ground {
+                let (c, s) = (self.cos[i], self.sin[i]);
+                for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
                     let gx = self.x[i] + c * ox - s * oy;
                     let gy = self.y[i] + s * ox + c * oy;
-                    floor(gx, gy)
-                } else {
-                    0.0
-                };
-                sensors.ground[k] = add_uniform(g, gn, rng);
+                    v[8 + k] = floor(gx, gy);
+                }
+            }
+            let rng = &mut self.sensor_rng[i];
+            let sensors = &mut self.sensors[i];
+            if batched {
+                let u = uniforms(rng);
+                for k in 0..8 {
+                    sensors.proximity[k] = with_noise(v[k], pn, u[k]);
+                }
+                for k in 0..3 {
+                    sensors.ground[k] = with_noise(v[8 + k], gn, u[8 + k]);
+                }
+            } else {
+                for k in 0..8 {
+                    sensors.proximity[k] = add_uniform(v[k], pn, rng);
+                }
+                for k in 0..3 {
+                    sensors.ground[k] = add_uniform(v[8 + k], gn, rng);
+                }
             }
         }
     }
@@ -687,7 +740,33 @@ fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
         return v.clamp(0.0, 1.0);
     }
     let u: f64 = rng.random();
+    with_noise(v, level, u)
+}
+
+/// `v` plus uniform noise of ±`level` from the draw `u` ∈ [0, 1), clamped to [0, 1].
+#[inline]
+fn with_noise(v: f64, level: f64, u: f64) -> f64 {
     (v + level * (2.0 * u - 1.0)).clamp(0.0, 1.0)
+}
+
+/// Draws per robot per tick: 8 proximity and 3 ground values.
+const NOISE_DRAWS: usize = 8 + 3;
+
+/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()` at once: one `fill_bytes` of 8 bytes
+/// per draw consumes the stream's 32-bit words in the same order as as many `next_u64`
+/// calls (low word first), and each u64 becomes a float as rand's `StandardUniform` does
+/// (top 53 bits × 2⁻⁵³), without the per-call buffer bookkeeping.
+#[inline]
+fn uniforms(rng: &mut ChaCha8Rng) -> [f64; NOISE_DRAWS] {
+    let mut bytes = [0u8; 8 * NOISE_DRAWS];
+    rng.fill_bytes(&mut bytes);
+    let mut u = [0.0; NOISE_DRAWS];
+    for (u, b) in u.iter_mut().zip(bytes.chunks_exact(8)) {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(b);
+        *u = (u64::from_le_bytes(w) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    }
+    u
 }
 
 /// Cast robot `i`'s 8 proximity rays (world-frame directions `rays`) at robot `j`'s body,
@@ -788,6 +867,27 @@ mod tests {
             hits += all.iter().filter(|t| t.is_finite()).count();
         }
         assert!(hits > 50_000, "the geometries hit often: {hits}");
+    }
+
+    #[test]
+    fn batched_noise_draws_are_the_single_draws() {
+        use rand::SeedableRng;
+        // 300 batches of 11 cross the 64-word block buffer at every offset parity.
+        let mut a = ChaCha8Rng::seed_from_u64(4);
+        let mut b = a.clone();
+        for _ in 0..300 {
+            let batch = uniforms(&mut a);
+            let single: [f64; NOISE_DRAWS] = std::array::from_fn(|_| b.random::<f64>());
+            assert_eq!(batch.map(f64::to_bits), single.map(f64::to_bits));
+        }
+        assert_eq!(a.get_word_pos(), b.get_word_pos());
+        // Also after an odd number of 32-bit words (a u64 straddling two blocks).
+        let _ = a.next_u32();
+        let _ = b.next_u32();
+        for _ in 0..20 {
+            let single: [f64; NOISE_DRAWS] = std::array::from_fn(|_| b.random::<f64>());
+            assert_eq!(uniforms(&mut a).map(f64::to_bits), single.map(f64::to_bits));
+        }
     }
 
     #[test]
