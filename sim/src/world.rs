@@ -141,6 +141,19 @@ pub struct World {
     adj: Vec<(u32, f64)>,
     /// Per robot, per ray: closest hit distance this tick.
     prox_dist: Vec<[f64; 8]>,
+    /// The pose bits (x, y, heading) at the last sensing, whether the pose changed since,
+    /// and the pairs within proximity reach at the last sensing: a robot's hits depend only
+    /// on its pose and the poses of the robots within reach, so a robot that did not move
+    /// and saw no robot move within reach (now or at the last sensing) keeps its hits.
+    sensed_pose: Vec<[u64; 3]>,
+    moved: Vec<bool>,
+    prox_pairs: Vec<(u32, u32)>,
+    prox_pairs_before: Vec<(u32, u32)>,
+    /// Robots whose hits are recomputed at this sensing.
+    recast: Vec<bool>,
+    /// Whether `prox_dist` holds the hits of the last sensing (false until proximity has
+    /// been computed once, and after a sensing that skipped it).
+    prox_valid: bool,
     /// cos and sin of `trig_of[i]`, the heading they were computed for: a heading that did
     /// not change (straight motion, standing still, or between sensing and the next
     /// tick's physics) reuses them instead of another `sin_cos`.
@@ -189,6 +202,12 @@ impl World {
             adj_fill: Vec::new(),
             adj: Vec::new(),
             prox_dist: vec![[f64::INFINITY; 8]; n],
+            sensed_pose: vec![[0; 3]; n],
+            moved: vec![true; n],
+            prox_pairs: Vec::new(),
+            prox_pairs_before: Vec::new(),
+            recast: vec![true; n],
+            prox_valid: false,
             cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
             sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
             trig_of: poses.iter().map(|p| p.2).collect(),
@@ -467,7 +486,12 @@ impl World {
         } = self.sensing;
         self.pair_pass(tick, proximity, messages);
         if proximity {
-            self.cast_at_walls();
+            self.cast_proximity();
+        } else {
+            self.prox_valid = false;
+            self.prox_dist
+                .iter_mut()
+                .for_each(|p| *p = [f64::INFINITY; 8]);
         }
         // Occlusion needs the neighbours of a receiver only if a message survived the loss.
         if !self.rab.is_empty() {
@@ -490,9 +514,46 @@ impl World {
                 }
                 self.rays_of[i] = self.theta[i];
             }
-            self.prox_dist[i] = [f64::INFINITY; 8];
+            let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
+            self.moved[i] = pose != self.sensed_pose[i];
+            self.sensed_pose[i] = pose;
             self.sensors[i].packets.clear();
         }
+    }
+
+    /// Proximity hits: the pairs within reach were collected by the pair pass; only the
+    /// robots whose surroundings may have changed cast their rays again.
+    fn cast_proximity(&mut self) {
+        let n = self.len();
+        if self.prox_valid {
+            self.recast.copy_from_slice(&self.moved);
+            for &(i, j) in self.prox_pairs.iter().chain(&self.prox_pairs_before) {
+                let (i, j) = (i as usize, j as usize);
+                if self.moved[i] || self.moved[j] {
+                    self.recast[i] = true;
+                    self.recast[j] = true;
+                }
+            }
+        } else {
+            self.recast.iter_mut().for_each(|r| *r = true);
+        }
+        for i in 0..n {
+            if self.recast[i] {
+                self.prox_dist[i] = [f64::INFINITY; 8];
+            }
+        }
+        let (x, y, rays, prox) = (&self.x, &self.y, &self.rays, &mut self.prox_dist);
+        for &(i, j) in &self.prox_pairs {
+            let (i, j) = (i as usize, j as usize);
+            if self.recast[i] {
+                cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+            }
+            if self.recast[j] {
+                cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+            }
+        }
+        self.cast_at_walls();
+        self.prox_valid = true;
     }
 
     /// One pass over the pairs within occluder reach, in the grid's order: contact
@@ -512,19 +573,17 @@ impl World {
         } else {
             NEAR
         };
+        std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
+        self.prox_pairs.clear();
         self.grid
             .pairs_within(&self.x, &self.y, lim, &mut self.reach_pairs);
-        let (x, y) = (&self.x, &self.y);
-        let (rays, prox) = (&self.rays, &mut self.prox_dist);
         if !messages {
             for &(i, j, d2) in &self.reach_pairs {
                 if d2 < NEAR * NEAR {
                     self.near_pairs.push((i, j));
                 }
                 if proximity && d2 < PROX_REACH * PROX_REACH {
-                    let (i, j) = (i as usize, j as usize);
-                    cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                    cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+                    self.prox_pairs.push((i, j));
                 }
             }
             return;
@@ -547,19 +606,18 @@ impl World {
                 self.rab.push((i, j, d));
             }
             if proximity && d < PROX_REACH {
-                let (i, j) = (i as usize, j as usize);
-                cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+                self.prox_pairs.push((i, j));
             }
         }
     }
 
-    /// Proximity hits on the walls, only for robots whose rays can reach them.
+    /// Proximity hits on the walls, only for robots whose rays can reach them (and that
+    /// cast their rays at this sensing).
     fn cast_at_walls(&mut self) {
         let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
         for i in 0..self.len() {
             let (x, y) = (self.x[i], self.y[i]);
-            if x * x + y * y < wall_reach * wall_reach {
+            if !self.recast[i] || x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
             // Only the one or two walls within the rays' reach can be hit.
@@ -888,6 +946,47 @@ mod tests {
             let single: [f64; NOISE_DRAWS] = std::array::from_fn(|_| b.random::<f64>());
             assert_eq!(uniforms(&mut a).map(f64::to_bits), single.map(f64::to_bits));
         }
+    }
+
+    #[test]
+    fn kept_hits_of_still_robots_are_the_recomputed_hits() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        // A 5 × 6 cluster with 1 cm gaps: every robot has neighbours within ray reach.
+        let mut poses = Vec::new();
+        for i in 0..5 {
+            for j in 0..6 {
+                let th: f64 = rng.random_range(0.0..6.0);
+                poses.push((i as f64 * 0.08 - 0.2, j as f64 * 0.08 - 0.2, th));
+            }
+        }
+        let mut w = world(&poses);
+        for t in 0..60 {
+            // A few robots move or turn a little (in place, so no overlap), the rest stand.
+            for _ in 0..3 {
+                let k = rng.random_range(0..poses.len());
+                w.theta[k] += rng.random_range(-0.5..0.5);
+                w.x[k] += rng.random_range(-0.004..0.004);
+            }
+            w.sense(t, &grey);
+            let now: Vec<_> = (0..w.len()).map(|i| (w.x[i], w.y[i], w.theta[i])).collect();
+            let mut fresh = world(&now);
+            fresh.sense(t, &grey);
+            for i in 0..w.len() {
+                assert_eq!(
+                    w.sensors[i].proximity.map(f64::to_bits),
+                    fresh.sensors[i].proximity.map(f64::to_bits),
+                    "tick {t} robot {i}"
+                );
+            }
+        }
+        assert!(w.recast.iter().any(|r| !r), "some robots kept their hits");
+        let seen = w
+            .sensors
+            .iter()
+            .flat_map(|s| s.proximity)
+            .filter(|&p| p > 0.0);
+        assert!(seen.count() > 30, "the cluster is within ray reach");
     }
 
     #[test]
