@@ -154,6 +154,10 @@ pub struct World {
     /// Whether `prox_dist` holds the hits of the last sensing (false until proximity has
     /// been computed once, and after a sensing that skipped it).
     prox_valid: bool,
+    /// Per robot, the readings before noise: 8 curve values, 3 floor colours.
+    clean: Vec<[f64; NOISE_DRAWS]>,
+    /// Whether `clean` holds the floor colours of the last sensing.
+    ground_valid: bool,
     /// cos and sin of `trig_of[i]`, the heading they were computed for: a heading that did
     /// not change (straight motion, standing still, or between sensing and the next
     /// tick's physics) reuses them instead of another `sin_cos`.
@@ -208,6 +212,8 @@ impl World {
             prox_pairs_before: Vec::new(),
             recast: vec![true; n],
             prox_valid: false,
+            clean: vec![[0.0; NOISE_DRAWS]; n],
+            ground_valid: false,
             cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
             sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
             trig_of: poses.iter().map(|p| p.2).collect(),
@@ -474,7 +480,8 @@ impl World {
     }
 
     /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
-    /// mission's floor colour; `tick` keys the message-loss draws.
+    /// mission's floor colour, the same function at every sensing of a world (a robot that
+    /// did not move keeps its floor colours); `tick` keys the message-loss draws.
     pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
         self.grid.build(&self.x, &self.y);
@@ -499,7 +506,9 @@ impl World {
             self.deliver_messages();
         }
         if proximity || ground {
-            self.add_noise(ground, floor);
+            self.add_noise(proximity, ground, floor);
+        } else {
+            self.ground_valid = false;
         }
     }
 
@@ -699,19 +708,32 @@ impl World {
 
     /// The proximity curve and the ground colours, plus their uniform noise.
     ///
+    /// The noiseless values are kept per robot: the curve values change only for a robot
+    /// that recast its rays, the floor colours only for a robot that moved.
+    ///
     /// A skipped sensor still takes its noise draws: proximity and ground share the
     /// robot's stream, so the other keeps exactly the draws it would have had. With both
     /// noise levels on, the 11 draws of a robot are taken as one 88-byte block of the
     /// stream: the same words, in the same order, as 11 separate `random::<f64>()` calls.
-    fn add_noise<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, ground: bool, floor: &F) {
+    fn add_noise<F: Fn(f64, f64) -> f64 + ?Sized>(
+        &mut self,
+        proximity: bool,
+        ground: bool,
+        floor: &F,
+    ) {
         let (pn, gn) = (self.noise.proximity, self.noise.ground);
         let batched = pn > 0.0 && gn > 0.0;
+        let ground_kept = ground && self.ground_valid;
         for i in 0..self.len() {
-            let mut v = [0.0; NOISE_DRAWS];
-            for k in 0..8 {
-                v[k] = proximity_value(self.prox_dist[i][k]);
+            let v = &mut self.clean[i];
+            if !proximity || self.recast[i] {
+                for k in 0..8 {
+                    v[k] = proximity_value(self.prox_dist[i][k]);
+                }
             }
-            if ground {
+            if !ground {
+                v[8..].fill(0.0);
+            } else if !ground_kept || self.moved[i] {
                 let (c, s) = (self.cos[i], self.sin[i]);
                 for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
                     let gx = self.x[i] + c * ox - s * oy;
@@ -719,6 +741,7 @@ impl World {
                     v[8 + k] = floor(gx, gy);
                 }
             }
+            let v = *v;
             let rng = &mut self.sensor_rng[i];
             let sensors = &mut self.sensors[i];
             if batched {
@@ -738,6 +761,7 @@ impl World {
                 }
             }
         }
+        self.ground_valid = ground;
     }
 
     /// Whether another robot's body blocks the line from sender `s` to receiver `r`, `d`
