@@ -105,6 +105,15 @@ pub fn ray_disc(
     (t <= max_len).then_some(t)
 }
 
+/// A robot within occluder reach of another: centre distance and position, stored with
+/// the adjacency so the occlusion scan reads one contiguous run.
+#[derive(Clone, Copy, Debug, Default)]
+struct Neighbour {
+    d: f64,
+    x: f64,
+    y: f64,
+}
+
 /// The swarm's state (struct of arrays) and the scratch buffers of the phases.
 pub struct World {
     pub arena: Arena,
@@ -132,13 +141,12 @@ pub struct World {
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
     rab: Vec<(u32, u32, f64)>,
     /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and their CSR
-    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours with
-    /// distances).
+    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours).
     reach_pairs: Vec<(u32, u32, f64)>,
     adj_start: Vec<u32>,
     /// Scratch of the adjacency's counting sort.
     adj_fill: Vec<u32>,
-    adj: Vec<(u32, f64)>,
+    adj: Vec<Neighbour>,
     /// Per robot, per ray: closest hit distance this tick.
     prox_dist: Vec<[f64; 8]>,
     /// The pose bits (x, y, heading) at the last sensing, whether the pose changed since,
@@ -667,15 +675,25 @@ impl World {
         for i in 0..n {
             self.adj_start[i + 1] += self.adj_start[i];
         }
-        self.adj.resize(self.adj_start[n] as usize, (0, 0.0));
+        self.adj
+            .resize(self.adj_start[n] as usize, Neighbour::default());
         self.adj_fill.clear();
         self.adj_fill.extend_from_slice(&self.adj_start[..n]);
         for &(i, j, d) in &self.reach_pairs {
-            let slot = &mut self.adj_fill[i as usize];
-            self.adj[*slot as usize] = (j, d);
+            let (i, j) = (i as usize, j as usize);
+            let slot = &mut self.adj_fill[i];
+            self.adj[*slot as usize] = Neighbour {
+                d,
+                x: self.x[j],
+                y: self.y[j],
+            };
             *slot += 1;
-            let slot = &mut self.adj_fill[j as usize];
-            self.adj[*slot as usize] = (i, d);
+            let slot = &mut self.adj_fill[j];
+            self.adj[*slot as usize] = Neighbour {
+                d,
+                x: self.x[i],
+                y: self.y[i],
+            };
             *slot += 1;
         }
     }
@@ -774,12 +792,16 @@ impl World {
         let rr = ROBOT_RADIUS * ROBOT_RADIUS;
         let reach = d + ROBOT_RADIUS;
         let nb = &self.adj[self.adj_start[r] as usize..self.adj_start[r + 1] as usize];
-        for &(k, dk) in nb {
-            let k = k as usize;
-            if dk >= reach || k == s {
+        // The sender itself needs no test of its own: its t is 0.
+        for &Neighbour {
+            d: dk,
+            x: cx,
+            y: cy,
+        } in nb
+        {
+            if dk >= reach {
                 continue;
             }
-            let (cx, cy) = (self.x[k], self.y[k]);
             // A disc whose closest point on the segment is an end point touches neither
             // end's body, so it cannot reach the segment either.
             let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
