@@ -19,6 +19,14 @@ fn thread_cpu() -> Option<Duration> {
     Some(Duration::from_nanos(ns))
 }
 
+/// The system's load average, as `/proc/loadavg` gives it (or "unknown").
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|| "unknown".into())
+}
+
 /// A tree without communication (black_floor, stop, exploration): it reads ground and
 /// proximity, never messages or the neighbour count.
 const SILENT: &str = "selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 50) }";
@@ -68,20 +76,25 @@ fn main() {
         })
         .collect();
     let one = median(times);
-    if !cpu.is_empty() {
+    println!("load average (1, 5, 15 min): {}", load_average());
+    let cpu_one = (!cpu.is_empty()).then(|| median(cpu));
+    if let Some(c) = cpu_one {
         println!(
             "one run, CPU time of the thread: {:.2} ms (median of 15)",
-            median(cpu).as_secs_f64() * 1e3
+            c.as_secs_f64() * 1e3
         );
     }
     let robot_ticks = (cfg.robots as f64) * cfg.ticks as f64;
     println!(
-        "one run (20 robots, 2500 ticks, marker-aggregation, 1 thread): {:.2} ms (median of 15)",
+        "one run (20 robots, 2500 ticks, marker-aggregation, 1 thread): {:.2} ms wall (median of 15)",
         one.as_secs_f64() * 1e3
     );
+    // On a shared machine the CPU time is the figure that does not depend on the load.
+    let per_run = cpu_one.unwrap_or(one);
     println!(
-        "robot-ticks per second, 1 thread: {:.2} M",
-        robot_ticks / one.as_secs_f64() / 1e6
+        "robot-ticks per second, 1 thread: {:.2} M (from the {} time)",
+        robot_ticks / per_run.as_secs_f64() / 1e6,
+        if cpu_one.is_some() { "CPU" } else { "wall" }
     );
 
     // Phase shares.
@@ -96,7 +109,7 @@ fn main() {
     }
     let total = (acc.sense + acc.control + acc.physics + acc.score).as_secs_f64();
     println!(
-        "phase shares: sense {:.0} %, control {:.0} %, physics {:.0} %, score {:.0} %",
+        "phase shares (wall clock per phase, 5 runs): sense {:.0} %, control {:.0} %, physics {:.0} %, score {:.0} %",
         100.0 * acc.sense.as_secs_f64() / total,
         100.0 * acc.control.as_secs_f64() / total,
         100.0 * acc.physics.as_secs_f64() / total,
@@ -138,23 +151,32 @@ fn main() {
     );
 
     // Constant density.
-    println!("constant density (500 ticks, arena apothem × √(n/20)):");
+    println!("constant density (500 ticks, arena apothem × √(n/20), CPU time):");
     for n in [20usize, 100, 1000] {
         let mut c = cfg;
         c.robots = n;
         c.ticks = 500;
         c.arena_scale = (n as f64 / 20.0).sqrt();
         let mut ctl = TreeController::new(&program, &Interpreter, 1, n);
+        let c0 = thread_cpu();
         let t = Instant::now();
         let (_, ph) = simulate_timed(&c, &mut ctl).expect("placement at constant density");
-        let el = t.elapsed().as_secs_f64();
+        let wall = t.elapsed().as_secs_f64();
+        // The phases are timed by the wall clock; scaled to the run's CPU time when known,
+        // so that time other processes held the core is not counted.
+        let el = match (c0, thread_cpu()) {
+            (Some(a), Some(b)) => (b - a).as_secs_f64(),
+            _ => wall,
+        };
+        let k = el / wall;
         let rt = (n * c.ticks as usize) as f64;
         println!(
             "  {n:>5} robots: {:>8.1} ns per robot-tick (sense {:.1}, control {:.1}, physics {:.1})",
             el / rt * 1e9,
-            ph.sense.as_secs_f64() / rt * 1e9,
-            ph.control.as_secs_f64() / rt * 1e9,
-            ph.physics.as_secs_f64() / rt * 1e9
+            k * ph.sense.as_secs_f64() / rt * 1e9,
+            k * ph.control.as_secs_f64() / rt * 1e9,
+            k * ph.physics.as_secs_f64() / rt * 1e9
         );
     }
+    println!("load average at the end: {}", load_average());
 }
