@@ -792,6 +792,14 @@ impl World {
         let rr = ROBOT_RADIUS * ROBOT_RADIUS;
         let reach = d + ROBOT_RADIUS;
         let nb = &self.adj[self.adj_start[r] as usize..self.adj_start[r + 1] as usize];
+        // The exact test divides, and its branches are unpredictable: a branch-free
+        // conservative filter first (no division), the exact test only for the few robots
+        // it passes. It rejects a robot only if the exact test would: one not nearer than
+        // the sender plus a radius, one whose projection falls outside the segment (dot ≤ 0
+        // is t ≤ 0, dot ≥ len2 gives t ≥ 1), or one whose squared distance to the line
+        // (cross² / len2) exceeds r² by a relative 10⁻⁶, far more than the rounding of
+        // either form (≈ 10⁻¹³ at arena scale).
+        let far = rr * len2 * (1.0 + 1e-6);
         // The sender itself needs no test of its own: its t is 0.
         for &Neighbour {
             d: dk,
@@ -799,7 +807,11 @@ impl World {
             y: cy,
         } in nb
         {
-            if dk >= reach {
+            let (ux, uy) = (cx - ax, cy - ay);
+            let dot = ux * ex + uy * ey;
+            let cross = ux * ey - uy * ex;
+            let candidate = (dk < reach) & (dot > 0.0) & (dot < len2) & (cross * cross < far);
+            if !candidate {
                 continue;
             }
             // A disc whose closest point on the segment is an end point touches neither
