@@ -244,9 +244,13 @@ impl View {
             });
         }
         self.neighbours = (self.messages.len() - first_new) as u32;
-        // Keep stamps >= now − 10: the current tick and the previous 10.
+        // Keep stamps >= now − 10: the current tick and the previous 10. Stamps never
+        // decrease and a tick expires only the messages of one old tick, so a forward scan
+        // from the first live message stops after a few steps (a binary search would chain
+        // its dependent loads over the whole buffer).
         let oldest = self.clock.saturating_sub(MESSAGE_BUFFER_TICKS - 1);
-        self.first_live += self.live().partition_point(|m| m.stamp < oldest);
+        let expired = self.live().iter().take_while(|m| m.stamp < oldest).count();
+        self.first_live += expired;
         // Compact rarely: one memmove per ~64 expired messages instead of one per tick.
         if self.first_live >= 64 {
             self.messages.drain(..self.first_live);
