@@ -31,22 +31,20 @@ fn load_average() -> String {
 /// proximity, never messages or the neighbour count.
 const SILENT: &str = "selector { sequence { black_floor(beta = 1.0) stop } exploration(tau = 50) }";
 
-/// Median CPU time (or wall time where schedstat is missing) of one run over seeds 1..=9.
+/// Mean CPU time (or wall time where schedstat is missing) of one run over seeds 1..=9:
+/// the total over the 9 runs, since schedstat advances in scheduler ticks (4 ms here),
+/// too coarse for a single run.
 fn one_run(program: &Program, cfg: &RunConfig) -> Duration {
     let _ = run(program, &Interpreter, cfg);
-    median(
-        (1..=9)
-            .map(|s| {
-                let c0 = thread_cpu();
-                let t = Instant::now();
-                std::hint::black_box(run(program, &Interpreter, &cfg.with_seed(s)).expect("run"));
-                match (c0, thread_cpu()) {
-                    (Some(a), Some(b)) => b - a,
-                    _ => t.elapsed(),
-                }
-            })
-            .collect(),
-    )
+    let c0 = thread_cpu();
+    let t = Instant::now();
+    for s in 1..=9 {
+        std::hint::black_box(run(program, &Interpreter, &cfg.with_seed(s)).expect("run"));
+    }
+    match (c0, thread_cpu()) {
+        (Some(a), Some(b)) => (b - a) / 9,
+        _ => t.elapsed() / 9,
+    }
 }
 
 fn median(mut v: Vec<Duration>) -> Duration {
@@ -59,28 +57,27 @@ fn main() {
     let program = Program::new(&tree, Profile::paper());
     let cfg = RunConfig::new(MissionKind::MarkerAggregation, 1);
 
-    // One run, single-threaded: median of 15.
+    // One run, single-threaded: wall time, median of 15; CPU time, mean of the 15 (the
+    // total over the runs: schedstat advances in scheduler ticks, too coarse for one run).
     let _ = run(&program, &Interpreter, &cfg);
-    let mut cpu = Vec::new();
+    let c0 = thread_cpu();
     let times: Vec<Duration> = (1..=15)
         .map(|s| {
-            let c0 = thread_cpu();
             let t = Instant::now();
             let r = run(&program, &Interpreter, &cfg.with_seed(s)).expect("run");
             std::hint::black_box(r);
-            let el = t.elapsed();
-            if let (Some(a), Some(b)) = (c0, thread_cpu()) {
-                cpu.push(b - a);
-            }
-            el
+            t.elapsed()
         })
         .collect();
+    let cpu_one = match (c0, thread_cpu()) {
+        (Some(a), Some(b)) => Some((b - a) / 15),
+        _ => None,
+    };
     let one = median(times);
     println!("load average (1, 5, 15 min): {}", load_average());
-    let cpu_one = (!cpu.is_empty()).then(|| median(cpu));
     if let Some(c) = cpu_one {
         println!(
-            "one run, CPU time of the thread: {:.2} ms (median of 15)",
+            "one run, CPU time of the thread: {:.2} ms (mean of 15)",
             c.as_secs_f64() * 1e3
         );
     }
@@ -143,7 +140,7 @@ fn main() {
         },
     );
     println!(
-        "tree without communication, one run (CPU, median of 9): all sensors {:.2} ms, \
+        "tree without communication, one run (CPU, mean of 9): all sensors {:.2} ms, \
          only proximity and ground {:.2} ms ({:.1}× faster)",
         all.as_secs_f64() * 1e3,
         masked.as_secs_f64() * 1e3,
@@ -151,27 +148,38 @@ fn main() {
     );
 
     // Constant density.
-    println!("constant density (500 ticks, arena apothem × √(n/20), CPU time):");
+    // Each size runs enough seeds for 500 000 robot-ticks: schedstat's figure for the
+    // running thread lags by up to a scheduler tick (a few ms), which would dominate a
+    // single 20-robot run of 500 ticks.
+    println!("constant density (500 ticks × seeds, arena apothem × √(n/20), CPU time):");
     for n in [20usize, 100, 1000] {
         let mut c = cfg;
         c.robots = n;
         c.ticks = 500;
         c.arena_scale = (n as f64 / 20.0).sqrt();
-        let mut ctl = TreeController::new(&program, &Interpreter, 1, n);
+        let seeds = (500_000 / (n * c.ticks as usize)).max(1) as u64;
+        let mut ph = swarm_sim::PhaseTimes::default();
         let c0 = thread_cpu();
         let t = Instant::now();
-        let (_, ph) = simulate_timed(&c, &mut ctl).expect("placement at constant density");
+        for seed in 1..=seeds {
+            let mut ctl = TreeController::new(&program, &Interpreter, seed, n);
+            let (_, p) = simulate_timed(&c.with_seed(seed), &mut ctl)
+                .expect("placement at constant density");
+            ph.sense += p.sense;
+            ph.control += p.control;
+            ph.physics += p.physics;
+        }
         let wall = t.elapsed().as_secs_f64();
-        // The phases are timed by the wall clock; scaled to the run's CPU time when known,
-        // so that time other processes held the core is not counted.
+        // The phases are timed by the wall clock; scaled to the CPU time when known, so
+        // that time other processes held the core is not counted.
         let el = match (c0, thread_cpu()) {
             (Some(a), Some(b)) => (b - a).as_secs_f64(),
             _ => wall,
         };
         let k = el / wall;
-        let rt = (n * c.ticks as usize) as f64;
+        let rt = (n * c.ticks as usize) as f64 * seeds as f64;
         println!(
-            "  {n:>5} robots: {:>8.1} ns per robot-tick (sense {:.1}, control {:.1}, physics {:.1})",
+            "  {n:>5} robots ({seeds:>2} seeds): {:>7.1} ns per robot-tick (sense {:.1}, control {:.1}, physics {:.1})",
             el / rt * 1e9,
             k * ph.sense.as_secs_f64() / rt * 1e9,
             k * ph.control.as_secs_f64() / rt * 1e9,
