@@ -86,8 +86,11 @@
 //! One seed per run, split by SplitMix64 into independent ChaCha8 streams per purpose and
 //! robot ([`rng`]): placement (whole swarm), sensor noise (per robot), wheel noise (per
 //! robot), control (per robot, handed to `Robot::new`). Message loss is counter-based, a
-//! hash of (seed, tick, sender, receiver), so it does not depend on the order in which the
-//! neighbour grid visits pairs. Placement: for each robot in turn, the mission's start
+//! hash of (seed, tick, pair of robots), so it does not depend on the order in which the
+//! neighbour grid visits pairs: one SplitMix64 hash per pair and tick, whose two 32-bit
+//! halves decide the two directions (until 2026-12 a double hash per directed pair: the
+//! same loss model with other draws; the single hash costs a quarter of the hashing and
+//! saved 8 % of a run's instructions: marker aggregation, seeds 1–6, 284.0 → 260.9 M). Placement: for each robot in turn, the mission's start
 //! distribution and a uniform heading, rejected until the robot is fully inside the arena
 //! and overlaps no robot placed before it; 1000 tries, then [`SimError::Placement`].
 //!

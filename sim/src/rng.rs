@@ -3,9 +3,13 @@
 //! Every stream is a `ChaCha8Rng` seeded with SplitMix64(run seed, purpose, robot), so a
 //! robot's wheel noise does not depend on how many proximity readings another robot drew,
 //! and adding a purpose never shifts the others. Message loss is *counter-based* instead
-//! (a hash of run seed, tick, sender and receiver): its outcome does not depend on the order
-//! in which the neighbour grid visits the pairs, so the grid's layout can change without
-//! changing a single bit of a run.
+//! (a hash of run seed, tick and the pair of robots): its outcome does not depend on the
+//! order in which the neighbour grid visits the pairs, so the grid's layout can change
+//! without changing a single bit of a run. One SplitMix64 hash decides both messages of a
+//! pair: its low 32 bits the message from the lower id to the higher, its high 32 bits the
+//! other. That is one mix per pair instead of two per directed pair, a quarter of the
+//! hashing; the tests check the rates and the independence of the two directions and of
+//! consecutive ticks.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -45,22 +49,32 @@ pub fn stream(seed: u64, purpose: Purpose, robot: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(stream_key(seed, purpose, robot))
 }
 
-/// Counter-based Bernoulli(p) for one message: true when the packet from `sender` to
-/// `receiver` in `tick` is dropped. `threshold` is `loss_threshold(p)`.
+/// Counter-based Bernoulli(p) for the two messages between robots `i < j` in `tick`:
+/// `(i → j lost, j → i lost)`. `threshold` is `loss_threshold(p)`.
+///
+/// One SplitMix64 finaliser of (run key, tick, i, j) gives 64 well-mixed bits; each half
+/// is a 32-bit uniform, compared with p·2³² (p is quantised to 2⁻³², far below any
+/// measurable effect). Ids are below 2¹⁶ (packets carry `u16` senders), so the counter
+/// (tick, i, j) is unique.
 #[inline]
-pub fn message_lost(key: u64, tick: u32, sender: u32, receiver: u32, threshold: u64) -> bool {
-    let h = mix64(key ^ mix64(((tick as u64) << 32) ^ ((sender as u64) << 16) ^ receiver as u64));
-    h < threshold
+pub fn pair_lost(key: u64, tick: u32, i: u32, j: u32, threshold: u64) -> (bool, bool) {
+    let counter = ((tick as u64) << 32) | (((i as u64) << 16) ^ j as u64);
+    let h = mix64(key ^ counter);
+    (
+        u64::from(h as u32) < threshold,
+        u64::from((h >> 32) as u32) < threshold,
+    )
 }
 
-/// The hash threshold below which a message counts as lost, for drop probability `p`.
+/// The 32-bit hash threshold below which a message counts as lost, for drop probability
+/// `p`: 0 never drops, 2³² always does.
 pub fn loss_threshold(p: f64) -> u64 {
     if p <= 0.0 {
         0
     } else if p >= 1.0 {
-        u64::MAX
+        1 << 32
     } else {
-        (p * 18_446_744_073_709_551_616.0) as u64
+        (p * 4_294_967_296.0) as u64
     }
 }
 
@@ -80,20 +94,44 @@ mod tests {
         assert_ne!(a, c);
     }
 
+    /// Both directions drop at rate p, independently of each other and of the previous
+    /// tick, for the paper's 0.85 (design) and 0.90 (pseudo-reality).
     #[test]
-    fn message_loss_rate_matches_p() {
-        let key = stream_key(3, Purpose::RabLoss, 0);
-        let th = loss_threshold(0.85);
-        let mut lost = 0u32;
-        let n = 200_000u32;
-        for i in 0..n {
-            if message_lost(key, i / 400, (i / 20) % 20, i % 20, th) {
-                lost += 1;
+    fn message_loss_rates_and_independence() {
+        for (p, seed) in [(0.85, 3), (0.90, 4)] {
+            let key = stream_key(seed, Purpose::RabLoss, 0);
+            let th = loss_threshold(p);
+            let (mut lost, mut both_kept, mut kept_twice, mut n) = (0u64, 0u64, 0u64, 0u64);
+            for tick in 1..=500u32 {
+                for i in 0..20u32 {
+                    for j in i + 1..20 {
+                        let (a, b) = pair_lost(key, tick, i, j, th);
+                        let (a_next, _) = pair_lost(key, tick + 1, i, j, th);
+                        lost += u64::from(a) + u64::from(b);
+                        both_kept += u64::from(!a && !b);
+                        kept_twice += u64::from(!a && !a_next);
+                        n += 1;
+                    }
+                }
             }
+            let n = n as f64;
+            let rate = lost as f64 / (2.0 * n);
+            // 190 000 messages: the standard error of the rate is below 0.001.
+            assert!((rate - p).abs() < 0.004, "p {p}: rate {rate}");
+            let q = (1.0 - p) * (1.0 - p);
+            let both = both_kept as f64 / n;
+            let twice = kept_twice as f64 / n;
+            assert!(
+                (both - q).abs() < 0.003,
+                "p {p}: both kept {both}, want {q}"
+            );
+            assert!(
+                (twice - q).abs() < 0.003,
+                "p {p}: kept twice {twice}, want {q}"
+            );
         }
-        let rate = lost as f64 / n as f64;
-        assert!((rate - 0.85).abs() < 0.005, "rate {rate}");
-        assert!(!message_lost(key, 1, 2, 3, loss_threshold(0.0)));
-        assert!(message_lost(key, 1, 2, 3, loss_threshold(1.0)));
+        let key = stream_key(3, Purpose::RabLoss, 0);
+        assert_eq!(pair_lost(key, 1, 2, 3, loss_threshold(0.0)), (false, false));
+        assert_eq!(pair_lost(key, 1, 2, 3, loss_threshold(1.0)), (true, true));
     }
 }

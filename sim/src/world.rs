@@ -12,7 +12,7 @@
 use crate::arena::{Arena, INTERWHEEL, ROBOT_RADIUS, WALL_NORMALS};
 use crate::grid::Grid;
 use crate::noise::NoiseModel;
-use crate::rng::{loss_threshold, message_lost, stream, stream_key, Purpose};
+use crate::rng::{loss_threshold, pair_lost, stream, stream_key, Purpose};
 use crate::sensing::Sensing;
 use bt_runtime::{Actuators, RabPacket, RawSensors};
 use rand::{Rng, RngCore};
@@ -616,10 +616,11 @@ impl World {
             if d >= RAB_RANGE {
                 continue;
             }
-            if !message_lost(key, tick, i, j, th) {
+            let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
+            if !i_to_j {
                 self.rab.push((j, i, d));
             }
-            if !message_lost(key, tick, j, i, th) {
+            if !j_to_i {
                 self.rab.push((i, j, d));
             }
             if proximity && d < PROX_REACH {
