@@ -12,10 +12,10 @@
 use crate::arena::{Arena, INTERWHEEL, ROBOT_RADIUS, WALL_NORMALS};
 use crate::grid::Grid;
 use crate::noise::NoiseModel;
-use crate::rng::{loss_threshold, message_lost, stream, stream_key, Purpose};
+use crate::rng::{loss_threshold, pair_lost, stream, stream_key, Purpose};
 use crate::sensing::Sensing;
 use bt_runtime::{Actuators, RabPacket, RawSensors};
-use rand::Rng;
+use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -45,7 +45,7 @@ pub const RAB_RANGE: f64 = 0.7;
 /// Centre distance within which another robot may be hit by a proximity ray.
 const PROX_REACH: f64 = PROX_RING + PROX_RANGE + ROBOT_RADIUS;
 /// A robot can block a message to receiver r only if its centre is within range + radius
-/// of r.
+/// of r: the grid's cells are larger, so the occluders are in the cells around r.
 const OCCLUDER_REACH: f64 = RAB_RANGE + ROBOT_RADIUS;
 /// Pairs closer than this at sensing time are kept as contact candidates for the next
 /// tick's physics (enough for relative speeds up to 2·0.25 m/s).
@@ -93,6 +93,15 @@ pub fn ray_disc(
     (t <= max_len).then_some(t)
 }
 
+/// A robot within occluder reach of another: centre distance and position, stored with
+/// the adjacency so the occlusion scan reads one contiguous run.
+#[derive(Clone, Copy, Debug, Default)]
+struct Neighbour {
+    d: f64,
+    x: f64,
+    y: f64,
+}
+
 /// The swarm's state (struct of arrays) and the scratch buffers of the phases.
 pub struct World {
     pub arena: Arena,
@@ -119,13 +128,32 @@ pub struct World {
     near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
     rab: Vec<(u32, u32, f64)>,
-    /// Pairs within `OCCLUDER_REACH` at this sensing, and their CSR adjacency
-    /// (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours with distances).
+    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and their CSR
+    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours).
     reach_pairs: Vec<(u32, u32, f64)>,
     adj_start: Vec<u32>,
-    adj: Vec<(u32, f64)>,
+    /// Scratch of the adjacency's counting sort.
+    adj_fill: Vec<u32>,
+    adj: Vec<Neighbour>,
     /// Per robot, per ray: closest hit distance this tick.
     prox_dist: Vec<[f64; 8]>,
+    /// The pose bits (x, y, heading) at the last sensing, whether the pose changed since,
+    /// and the pairs within proximity reach at the last sensing: a robot's hits depend only
+    /// on its pose and the poses of the robots within reach, so a robot that did not move
+    /// and saw no robot move within reach (now or at the last sensing) keeps its hits.
+    sensed_pose: Vec<[u64; 3]>,
+    moved: Vec<bool>,
+    prox_pairs: Vec<(u32, u32)>,
+    prox_pairs_before: Vec<(u32, u32)>,
+    /// Robots whose hits are recomputed at this sensing.
+    recast: Vec<bool>,
+    /// Whether `prox_dist` holds the hits of the last sensing (false until proximity has
+    /// been computed once, and after a sensing that skipped it).
+    prox_valid: bool,
+    /// Per robot, the readings before noise: 8 curve values, 3 floor colours.
+    clean: Vec<[f64; NOISE_DRAWS]>,
+    /// Whether `clean` holds the floor colours of the last sensing.
+    ground_valid: bool,
     /// cos and sin of `trig_of[i]`, the heading they were computed for: a heading that did
     /// not change (straight motion, standing still, or between sensing and the next
     /// tick's physics) reuses them instead of another `sin_cos`.
@@ -168,13 +196,22 @@ impl World {
             signal: vec![0; n],
             sensors: vec![RawSensors::default(); n],
             sensing: Sensing::ALL,
-            grid: Grid::new(arena.circumradius(), RAB_RANGE + ROBOT_RADIUS + 0.015),
+            grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
             near_pairs: Vec::new(),
             rab: Vec::new(),
             reach_pairs: Vec::new(),
             adj_start: vec![0; n + 1],
+            adj_fill: Vec::new(),
             adj: Vec::new(),
             prox_dist: vec![[f64::INFINITY; 8]; n],
+            sensed_pose: vec![[0; 3]; n],
+            moved: vec![true; n],
+            prox_pairs: Vec::new(),
+            prox_pairs_before: Vec::new(),
+            recast: vec![true; n],
+            prox_valid: false,
+            clean: vec![[0.0; NOISE_DRAWS]; n],
+            ground_valid: false,
             cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
             sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
             trig_of: poses.iter().map(|p| p.2).collect(),
@@ -424,13 +461,41 @@ impl World {
     }
 
     /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
-    /// mission's floor colour; `tick` keys the message-loss draws.
-    pub fn sense(&mut self, tick: u32, floor: &dyn Fn(f64, f64) -> f64) {
-        let n = self.len();
+    /// mission's floor colour, the same function at every sensing of a world (a robot that
+    /// did not move keeps its floor colours); `tick` keys the message-loss draws.
+    pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
         self.grid.build(&self.x, &self.y);
-        self.near_pairs.clear();
-        for i in 0..n {
+        self.prepare();
+        let Sensing {
+            proximity,
+            ground,
+            messages,
+        } = self.sensing;
+        self.pair_pass(tick, proximity, messages);
+        if proximity {
+            self.cast_proximity();
+        } else {
+            self.prox_valid = false;
+            self.prox_dist
+                .iter_mut()
+                .for_each(|p| *p = [f64::INFINITY; 8]);
+        }
+        // Occlusion needs the neighbours of a receiver only if a message survived the loss.
+        if !self.rab.is_empty() {
+            self.build_adjacency();
+            self.deliver_messages();
+        }
+        if proximity || ground {
+            self.add_noise(proximity, ground, floor);
+        } else {
+            self.ground_valid = false;
+        }
+    }
+
+    /// Per robot: heading trigonometry, ray directions, cleared hits and packets.
+    fn prepare(&mut self) {
+        for i in 0..self.len() {
             let (s, c) = self.sin_cos(i);
             // The ray directions depend on the heading only: kept while it does not change.
             if self.rays_of[i].to_bits() != self.theta[i].to_bits() || self.theta[i].is_nan() {
@@ -439,74 +504,111 @@ impl World {
                 }
                 self.rays_of[i] = self.theta[i];
             }
-            self.prox_dist[i] = [f64::INFINITY; 8];
+            let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
+            self.moved[i] = pose != self.sensed_pose[i];
+            self.sensed_pose[i] = pose;
             self.sensors[i].packets.clear();
         }
-        // One pass over the pairs within RAB range: message candidates (loss drawn first,
-        // it is cheap and drops 85 %), and proximity candidates. Without reception the
-        // pass shrinks to the proximity reach (or the contact candidates); the grid visits
-        // the same pairs in the same order, so the contact list is the same.
-        self.rab.clear();
-        self.reach_pairs.clear();
-        let Sensing {
-            proximity,
-            ground,
-            messages,
-        } = self.sensing;
-        {
-            let (x, y) = (&self.x, &self.y);
-            let key = self.loss_key;
-            let th = self.loss_threshold;
-            let rab = &mut self.rab;
-            let reach = &mut self.reach_pairs;
-            let near = &mut self.near_pairs;
-            let prox = &mut self.prox_dist;
-            let rays = &self.rays;
-            if messages {
-                self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
-                    let d = d2.sqrt();
-                    reach.push((i, j, d));
-                    if d < NEAR {
-                        near.push((i, j));
-                    }
-                    if d >= RAB_RANGE {
-                        return;
-                    }
-                    if !message_lost(key, tick, i, j, th) {
-                        rab.push((j, i, d));
-                    }
-                    if !message_lost(key, tick, j, i, th) {
-                        rab.push((i, j, d));
-                    }
-                    if proximity && d < PROX_REACH {
-                        let (i, j) = (i as usize, j as usize);
-                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
-                    }
-                });
-            } else {
-                let lim = if proximity {
-                    PROX_REACH.max(NEAR)
-                } else {
-                    NEAR
-                };
-                self.grid.for_each_pair(x, y, lim, |i, j, d2| {
-                    if d2 < NEAR * NEAR {
-                        near.push((i, j));
-                    }
-                    if proximity && d2 < PROX_REACH * PROX_REACH {
-                        let (i, j) = (i as usize, j as usize);
-                        cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
-                        cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
-                    }
-                });
+    }
+
+    /// Proximity hits: the pairs within reach were collected by the pair pass; only the
+    /// robots whose surroundings may have changed cast their rays again.
+    fn cast_proximity(&mut self) {
+        let n = self.len();
+        if self.prox_valid {
+            self.recast.copy_from_slice(&self.moved);
+            for &(i, j) in self.prox_pairs.iter().chain(&self.prox_pairs_before) {
+                let (i, j) = (i as usize, j as usize);
+                if self.moved[i] || self.moved[j] {
+                    self.recast[i] = true;
+                    self.recast[j] = true;
+                }
+            }
+        } else {
+            self.recast.iter_mut().for_each(|r| *r = true);
+        }
+        for i in 0..n {
+            if self.recast[i] {
+                self.prox_dist[i] = [f64::INFINITY; 8];
             }
         }
-        // Walls, only for robots whose rays can reach them.
+        let (x, y, rays, prox) = (&self.x, &self.y, &self.rays, &mut self.prox_dist);
+        for &(i, j) in &self.prox_pairs {
+            let (i, j) = (i as usize, j as usize);
+            if self.recast[i] {
+                cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
+            }
+            if self.recast[j] {
+                cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
+            }
+        }
+        self.cast_at_walls();
+        self.prox_valid = true;
+    }
+
+    /// One pass over the pairs within occluder reach, in the grid's order: contact
+    /// candidates, message candidates (the loss is drawn first: it is cheap and drops
+    /// 85 %, so most candidates never reach the occlusion test) and proximity hits.
+    /// Without reception the pass shrinks to the proximity reach (or the contact
+    /// candidates); the grid visits the same pairs in the same order, so the contact list
+    /// is the same.
+    fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
+        self.near_pairs.clear();
+        self.rab.clear();
+        self.reach_pairs.clear();
+        let lim = if messages {
+            OCCLUDER_REACH
+        } else if proximity {
+            PROX_REACH.max(NEAR)
+        } else {
+            NEAR
+        };
+        std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
+        self.prox_pairs.clear();
+        self.grid
+            .pairs_within(&self.x, &self.y, lim, &mut self.reach_pairs);
+        if !messages {
+            for &(i, j, d2) in &self.reach_pairs {
+                if d2 < NEAR * NEAR {
+                    self.near_pairs.push((i, j));
+                }
+                if proximity && d2 < PROX_REACH * PROX_REACH {
+                    self.prox_pairs.push((i, j));
+                }
+            }
+            return;
+        }
+        let (key, th) = (self.loss_key, self.loss_threshold);
+        for pair in self.reach_pairs.iter_mut() {
+            let (i, j, d2) = *pair;
+            let d = d2.sqrt();
+            pair.2 = d;
+            if d < NEAR {
+                self.near_pairs.push((i, j));
+            }
+            if d >= RAB_RANGE {
+                continue;
+            }
+            let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
+            if !i_to_j {
+                self.rab.push((j, i, d));
+            }
+            if !j_to_i {
+                self.rab.push((i, j, d));
+            }
+            if proximity && d < PROX_REACH {
+                self.prox_pairs.push((i, j));
+            }
+        }
+    }
+
+    /// Proximity hits on the walls, only for robots whose rays can reach them (and that
+    /// cast their rays at this sensing).
+    fn cast_at_walls(&mut self) {
         let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
-        for i in 0..n {
+        for i in 0..self.len() {
             let (x, y) = (self.x[i], self.y[i]);
-            if !proximity || x * x + y * y < wall_reach * wall_reach {
+            if !self.recast[i] || x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
             // Only the one or two walls within the rays' reach can be hit.
@@ -532,26 +634,46 @@ impl World {
                 }
             }
         }
-        // Adjacency of the pairs within occluder reach (only needed if a message survived).
-        if !self.rab.is_empty() {
-            self.adj_start.iter_mut().for_each(|c| *c = 0);
-            for &(i, j, _) in &self.reach_pairs {
-                self.adj_start[i as usize + 1] += 1;
-                self.adj_start[j as usize + 1] += 1;
-            }
-            for i in 0..n {
-                self.adj_start[i + 1] += self.adj_start[i];
-            }
-            self.adj.resize(self.adj_start[n] as usize, (0, 0.0));
-            let mut fill: Vec<u32> = self.adj_start[..n].to_vec();
-            for &(i, j, d) in &self.reach_pairs {
-                self.adj[fill[i as usize] as usize] = (j, d);
-                fill[i as usize] += 1;
-                self.adj[fill[j as usize] as usize] = (i, d);
-                fill[j as usize] += 1;
-            }
+    }
+
+    /// CSR adjacency of the pairs within occluder reach: robot i's neighbours and their
+    /// distances are `adj[adj_start[i]..adj_start[i + 1]]`.
+    fn build_adjacency(&mut self) {
+        let n = self.len();
+        self.adj_start.clear();
+        self.adj_start.resize(n + 1, 0);
+        for &(i, j, _) in &self.reach_pairs {
+            self.adj_start[i as usize + 1] += 1;
+            self.adj_start[j as usize + 1] += 1;
         }
-        // Occlusion of the surviving messages, then packets in sender order.
+        for i in 0..n {
+            self.adj_start[i + 1] += self.adj_start[i];
+        }
+        self.adj
+            .resize(self.adj_start[n] as usize, Neighbour::default());
+        self.adj_fill.clear();
+        self.adj_fill.extend_from_slice(&self.adj_start[..n]);
+        for &(i, j, d) in &self.reach_pairs {
+            let (i, j) = (i as usize, j as usize);
+            let slot = &mut self.adj_fill[i];
+            self.adj[*slot as usize] = Neighbour {
+                d,
+                x: self.x[j],
+                y: self.y[j],
+            };
+            *slot += 1;
+            let slot = &mut self.adj_fill[j];
+            self.adj[*slot as usize] = Neighbour {
+                d,
+                x: self.x[i],
+                y: self.y[i],
+            };
+            *slot += 1;
+        }
+    }
+
+    /// Occlusion of the surviving messages, then each receiver's packets in sender order.
+    fn deliver_messages(&mut self) {
         for &(r, s, d) in &self.rab {
             let (r, s) = (r as usize, s as usize);
             if self.occluded(s, r, d) {
@@ -569,37 +691,69 @@ impl World {
                 signal: self.signal[s],
             });
         }
-        let (pn, gn) = (self.noise.proximity, self.noise.ground);
-        if messages {
-            for s in &mut self.sensors {
+        for s in &mut self.sensors {
+            if s.packets.len() > 1 {
                 s.packets.sort_unstable_by_key(|p| p.sender);
             }
         }
-        if !proximity && !ground {
-            // The noise stream of these sensors is theirs alone: nothing to keep in step.
-            return;
-        }
-        for i in 0..n {
-            let sensors = &mut self.sensors[i];
-            let rng = &mut self.sensor_rng[i];
-            // A skipped sensor still takes its noise draws: proximity and ground share the
-            // robot's stream, so the other keeps exactly the draws it would have had.
-            for k in 0..8 {
-                let v = proximity_value(self.prox_dist[i][k]);
-                sensors.proximity[k] = add_uniform(v, pn, rng);
+    }
+
+    /// The proximity curve and the ground colours, plus their uniform noise.
+    ///
+    /// The noiseless values are kept per robot: the curve values change only for a robot
+    /// that recast its rays, the floor colours only for a robot that moved.
+    ///
+    /// A skipped sensor still takes its noise draws: proximity and ground share the
+    /// robot's stream, so the other keeps exactly the draws it would have had. With both
+    /// noise levels on, the 11 draws of a robot are taken as one 88-byte block of the
+    /// stream: the same words, in the same order, as 11 separate `random::<f64>()` calls.
+    fn add_noise<F: Fn(f64, f64) -> f64 + ?Sized>(
+        &mut self,
+        proximity: bool,
+        ground: bool,
+        floor: &F,
+    ) {
+        let (pn, gn) = (self.noise.proximity, self.noise.ground);
+        let batched = pn > 0.0 && gn > 0.0;
+        let ground_kept = ground && self.ground_valid;
+        for i in 0..self.len() {
+            let v = &mut self.clean[i];
+            if !proximity || self.recast[i] {
+                for k in 0..8 {
+                    v[k] = proximity_value(self.prox_dist[i][k]);
+                }
             }
-            let (c, s) = (self.cos[i], self.sin[i]);
-            for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
-                let g = if ground {
+            if !ground {
+                v[8..].fill(0.0);
+            } else if !ground_kept || self.moved[i] {
+                let (c, s) = (self.cos[i], self.sin[i]);
+                for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
                     let gx = self.x[i] + c * ox - s * oy;
                     let gy = self.y[i] + s * ox + c * oy;
-                    floor(gx, gy)
-                } else {
-                    0.0
-                };
-                sensors.ground[k] = add_uniform(g, gn, rng);
+                    v[8 + k] = floor(gx, gy);
+                }
+            }
+            let v = *v;
+            let rng = &mut self.sensor_rng[i];
+            let sensors = &mut self.sensors[i];
+            if batched {
+                let u = uniforms(rng);
+                for k in 0..8 {
+                    sensors.proximity[k] = with_noise(v[k], pn, u[k]);
+                }
+                for k in 0..3 {
+                    sensors.ground[k] = with_noise(v[8 + k], gn, u[8 + k]);
+                }
+            } else {
+                for k in 0..8 {
+                    sensors.proximity[k] = add_uniform(v[k], pn, rng);
+                }
+                for k in 0..3 {
+                    sensors.ground[k] = add_uniform(v[8 + k], gn, rng);
+                }
             }
         }
+        self.ground_valid = ground;
     }
 
     /// Whether another robot's body blocks the line from sender `s` to receiver `r`, `d`
@@ -612,12 +766,28 @@ impl World {
         let rr = ROBOT_RADIUS * ROBOT_RADIUS;
         let reach = d + ROBOT_RADIUS;
         let nb = &self.adj[self.adj_start[r] as usize..self.adj_start[r + 1] as usize];
-        for &(k, dk) in nb {
-            let k = k as usize;
-            if dk >= reach || k == s {
+        // The exact test divides, and its branches are unpredictable: a branch-free
+        // conservative filter first (no division), the exact test only for the few robots
+        // it passes. It rejects a robot only if the exact test would: one not nearer than
+        // the sender plus a radius, one whose projection falls outside the segment (dot ≤ 0
+        // is t ≤ 0, dot ≥ len2 gives t ≥ 1), or one whose squared distance to the line
+        // (cross² / len2) exceeds r² by a relative 10⁻⁶, far more than the rounding of
+        // either form (≈ 10⁻¹³ at arena scale).
+        let far = rr * len2 * (1.0 + 1e-6);
+        // The sender itself needs no test of its own: its t is 0.
+        for &Neighbour {
+            d: dk,
+            x: cx,
+            y: cy,
+        } in nb
+        {
+            let (ux, uy) = (cx - ax, cy - ay);
+            let dot = ux * ex + uy * ey;
+            let cross = ux * ey - uy * ex;
+            let candidate = (dk < reach) & (dot > 0.0) & (dot < len2) & (cross * cross < far);
+            if !candidate {
                 continue;
             }
-            let (cx, cy) = (self.x[k], self.y[k]);
             // A disc whose closest point on the segment is an end point touches neither
             // end's body, so it cannot reach the segment either.
             let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
@@ -660,7 +830,33 @@ fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
         return v.clamp(0.0, 1.0);
     }
     let u: f64 = rng.random();
+    with_noise(v, level, u)
+}
+
+/// `v` plus uniform noise of ±`level` from the draw `u` ∈ [0, 1), clamped to [0, 1].
+#[inline]
+fn with_noise(v: f64, level: f64, u: f64) -> f64 {
     (v + level * (2.0 * u - 1.0)).clamp(0.0, 1.0)
+}
+
+/// Draws per robot per tick: 8 proximity and 3 ground values.
+const NOISE_DRAWS: usize = 8 + 3;
+
+/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()` at once: one `fill_bytes` of 8 bytes
+/// per draw consumes the stream's 32-bit words in the same order as as many `next_u64`
+/// calls (low word first), and each u64 becomes a float as rand's `StandardUniform` does
+/// (top 53 bits × 2⁻⁵³), without the per-call buffer bookkeeping.
+#[inline]
+fn uniforms(rng: &mut ChaCha8Rng) -> [f64; NOISE_DRAWS] {
+    let mut bytes = [0u8; 8 * NOISE_DRAWS];
+    rng.fill_bytes(&mut bytes);
+    let mut u = [0.0; NOISE_DRAWS];
+    for (u, b) in u.iter_mut().zip(bytes.chunks_exact(8)) {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(b);
+        *u = (u64::from_le_bytes(w) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    }
+    u
 }
 
 /// Cast robot `i`'s 8 proximity rays (world-frame directions `rays`) at robot `j`'s body,
@@ -761,6 +957,68 @@ mod tests {
             hits += all.iter().filter(|t| t.is_finite()).count();
         }
         assert!(hits > 50_000, "the geometries hit often: {hits}");
+    }
+
+    #[test]
+    fn batched_noise_draws_are_the_single_draws() {
+        use rand::SeedableRng;
+        // 300 batches of 11 cross the 64-word block buffer at every offset parity.
+        let mut a = ChaCha8Rng::seed_from_u64(4);
+        let mut b = a.clone();
+        for _ in 0..300 {
+            let batch = uniforms(&mut a);
+            let single: [f64; NOISE_DRAWS] = std::array::from_fn(|_| b.random::<f64>());
+            assert_eq!(batch.map(f64::to_bits), single.map(f64::to_bits));
+        }
+        assert_eq!(a.get_word_pos(), b.get_word_pos());
+        // Also after an odd number of 32-bit words (a u64 straddling two blocks).
+        let _ = a.next_u32();
+        let _ = b.next_u32();
+        for _ in 0..20 {
+            let single: [f64; NOISE_DRAWS] = std::array::from_fn(|_| b.random::<f64>());
+            assert_eq!(uniforms(&mut a).map(f64::to_bits), single.map(f64::to_bits));
+        }
+    }
+
+    #[test]
+    fn kept_hits_of_still_robots_are_the_recomputed_hits() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        // A 5 × 6 cluster with 1 cm gaps: every robot has neighbours within ray reach.
+        let mut poses = Vec::new();
+        for i in 0..5 {
+            for j in 0..6 {
+                let th: f64 = rng.random_range(0.0..6.0);
+                poses.push((i as f64 * 0.08 - 0.2, j as f64 * 0.08 - 0.2, th));
+            }
+        }
+        let mut w = world(&poses);
+        for t in 0..60 {
+            // A few robots move or turn a little (in place, so no overlap), the rest stand.
+            for _ in 0..3 {
+                let k = rng.random_range(0..poses.len());
+                w.theta[k] += rng.random_range(-0.5..0.5);
+                w.x[k] += rng.random_range(-0.004..0.004);
+            }
+            w.sense(t, &grey);
+            let now: Vec<_> = (0..w.len()).map(|i| (w.x[i], w.y[i], w.theta[i])).collect();
+            let mut fresh = world(&now);
+            fresh.sense(t, &grey);
+            for i in 0..w.len() {
+                assert_eq!(
+                    w.sensors[i].proximity.map(f64::to_bits),
+                    fresh.sensors[i].proximity.map(f64::to_bits),
+                    "tick {t} robot {i}"
+                );
+            }
+        }
+        assert!(w.recast.iter().any(|r| !r), "some robots kept their hits");
+        let seen = w
+            .sensors
+            .iter()
+            .flat_map(|s| s.proximity)
+            .filter(|&p| p > 0.0);
+        assert!(seen.count() > 30, "the cluster is within ray reach");
     }
 
     #[test]
