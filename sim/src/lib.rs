@@ -104,9 +104,10 @@
 //! neighbour grid visits pairs: one SplitMix64 hash per pair and tick, whose two 32-bit
 //! halves decide the two directions (until 2026-12 a double hash per directed pair: the
 //! same loss model with other draws; the single hash costs a quarter of the hashing and
-//! saved 8 % of a run's instructions: marker aggregation, seeds 1–6, 284.0 → 260.9 M). Placement: for each robot in turn, the mission's start
-//! distribution and a uniform heading, rejected until the robot is fully inside the arena
-//! and overlaps no robot placed before it; 1000 tries, then [`SimError::Placement`].
+//! saved 8 % of a run's instructions: marker aggregation, seeds 1–6, 284.0 → 260.9 M).
+//! Placement: for each robot in turn, the mission's start distribution and a uniform
+//! heading, rejected until the robot is fully inside the arena and overlaps no robot placed
+//! before it; 1000 tries, then [`SimError::Placement`].
 //!
 //! # Cost
 //!
@@ -118,7 +119,11 @@
 //! only for robots near the wall and only against the one or two walls within reach; sin
 //! and cos of a heading cached by its exact bits (physics reuses those of the last
 //! sensing); the contact guard only when the passes did not converge; no allocation per
-//! tick in the phases. See `benches/sim.rs`.
+//! tick in the phases. Readings that cannot have changed are kept, keyed by exact pose
+//! bits: a robot's proximity hits unless it or a robot within ray reach (now or at the last
+//! sensing) moved, its noiseless curve values unless its rays were recast, its floor colours
+//! unless it moved; the noise is drawn fresh every tick. A robot's 11 noise draws are one
+//! block read from its stream (the same words as 11 calls). See `benches/sim.rs`.
 //!
 //! **Sensing proportional to need** ([`Sensing`], `RunConfig::sensing`, default all):
 //! the simulator skips the proximity rays, the floor look-ups or the whole range-and-bearing
