@@ -22,7 +22,7 @@
 // Struct-of-arrays solve indexes several arrays by robot: range loops are the clear form.
 #![allow(clippy::needless_range_loop)]
 
-use crate::arena::{ROBOT_RADIUS, WALL_NORMALS};
+use crate::arena::{ROBOT_RADIUS, WALLS, WALL_NORMALS};
 
 /// Control period (s): 10 ticks per second.
 pub const TICK: f64 = 0.1;
@@ -63,13 +63,22 @@ pub const OVERLAP_TOL: f64 = 1e-9;
 pub const CONVERGED: f64 = 1e-4;
 
 /// A body in the solve: velocity, spin and a counter of its velocity changes (a constraint
-/// whose bodies did not change since it was last solved would apply nothing).
+/// whose bodies did not change since it was last solved would apply nothing). The bodies
+/// live in [`Physics`] for a whole tick, so a sub-step neither copies them in nor out.
 #[derive(Clone, Copy, Debug, Default)]
-struct Body {
-    vx: f64,
-    vy: f64,
-    w: f64,
+pub(crate) struct Body {
+    pub(crate) vx: f64,
+    pub(crate) vy: f64,
+    pub(crate) w: f64,
     version: u32,
+}
+
+impl Body {
+    /// Exactly +0 velocity and spin (bit patterns, not values: a −0 is not at rest).
+    #[inline]
+    fn at_rest(&self) -> bool {
+        (self.vx.to_bits() | self.vy.to_bits() | self.w.to_bits()) == 0
+    }
 }
 
 /// One contact of a sub-step between bodies `a` and `b` (b = n: the static walls): normal
@@ -79,6 +88,10 @@ struct Body {
 #[derive(Clone, Copy, Debug)]
 struct Contact {
     key: u64,
+    /// Position of the contact's source in this sub-step's scan: the index of the pair, or
+    /// `pairs.len() + WALLS·i + k` for wall k of robot i. Increases along the contact list,
+    /// so two sub-steps over the same pair list match their contacts in one merge walk.
+    slot: u32,
     a: u32,
     b: u32,
     nx: f64,
@@ -111,18 +124,33 @@ struct Drive {
     seen: u32,
 }
 
-/// The solver's state across sub-steps and ticks: spins, the joints' accumulated impulses
-/// (warm start, as `applyCachedImpulse`) and the previous sub-step's contact impulses.
+impl Drive {
+    /// A robot alone: the targets of this sub-step, no joint impulse to warm-start, and,
+    /// unless the body is at rest with zero targets, the one iteration in which its joints
+    /// converge (the drive's force limit). At rest with zero targets that iteration is
+    /// exactly the identity (every impulse and velocity change is +0, and +0 + +0 = +0),
+    /// so it is skipped.
+    #[inline]
+    fn alone(&mut self, b: &mut Body, target: (f64, f64, f64), jmax: f64, tmax: f64) {
+        (self.tx, self.ty, self.tw) = target;
+        (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
+        if !(b.at_rest() && self.tx == 0.0 && self.ty == 0.0 && self.tw == 0.0) {
+            drive(b, self, jmax, tmax);
+        }
+    }
+}
+
+/// The solver's state across sub-steps and ticks: the bodies (within a tick), the joints'
+/// accumulated impulses (warm start, as `applyCachedImpulse`) and the previous sub-step's
+/// contacts with their impulses.
 #[derive(Debug, Default)]
 pub(crate) struct Physics {
-    /// Angular velocity per robot (rad/s).
-    pub(crate) w: Vec<f64>,
-    drive: Vec<Drive>,
+    /// Per robot, then the ground (index n: infinite mass, never moves, version 0).
     bodies: Vec<Body>,
+    drive: Vec<Drive>,
     contacts: Vec<Contact>,
-    /// (key, jn, jt) of the previous sub-step's contacts, sorted by key.
-    warm: Vec<(u64, f64, f64)>,
-    in_contact: Vec<bool>,
+    /// The previous sub-step's contacts (their final impulses), in scan order.
+    prev: Vec<Contact>,
     /// Robots with a contact in this sub-step, in index order.
     active: Vec<u32>,
 }
@@ -130,108 +158,117 @@ pub(crate) struct Physics {
 impl Physics {
     pub(crate) fn new(n: usize) -> Physics {
         Physics {
-            w: vec![0.0; n],
+            bodies: vec![Body::default(); n + 1],
             drive: vec![Drive::default(); n],
             ..Physics::default()
+        }
+    }
+
+    /// The robots' bodies (index n, the ground, excluded): velocities and spins.
+    #[inline]
+    pub(crate) fn bodies(&self) -> &[Body] {
+        &self.bodies[..self.drive.len()]
+    }
+
+    /// Take the robots' velocities at the start of a tick (the world's are the truth
+    /// between ticks).
+    pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64]) {
+        for (i, b) in self.bodies[..vx.len()].iter_mut().enumerate() {
+            (b.vx, b.vy) = (vx[i], vy[i]);
+        }
+    }
+
+    /// Give the robots' velocities back at the end of a tick.
+    pub(crate) fn store(&self, vx: &mut [f64], vy: &mut [f64]) {
+        for (i, b) in self.bodies[..vx.len()].iter().enumerate() {
+            (vx[i], vy[i]) = (b.vx, b.vy);
         }
     }
 
     /// The velocity solve of one sub-step at the current (valid) poses: joints towards the
     /// targets `(vx, vy, ω)` and the contacts of `pairs` and the walls (`ca`: the centres'
     /// apothem). A contact is built when the gap is below `margin` (speculative: its normal
-    /// constraint lets the gap close within dt but not invert).
+    /// constraint lets the gap close within dt but not invert). `same_pairs`: `pairs` is
+    /// the list of the previous sub-step, so contacts are matched by slot, not by key.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
         x: &[f64],
         y: &[f64],
-        vx: &mut [f64],
-        vy: &mut [f64],
         targets: &[(f64, f64, f64)],
         pairs: &[(u32, u32)],
+        same_pairs: bool,
         ca: f64,
         dt: f64,
         margin: f64,
     ) {
         let n = x.len();
+        std::mem::swap(&mut self.prev, &mut self.contacts);
         self.find_contacts(x, y, pairs, ca, dt, margin);
         let jmax = MAX_FORCE * dt;
         let tmax = MAX_TORQUE * dt;
         if self.contacts.is_empty() {
-            // Every robot alone: the drive's force limits, nothing to warm-start next time.
+            // Every robot alone; nothing to warm-start next time.
             for i in 0..n {
-                let d = &mut self.drive[i];
-                (d.tx, d.ty, d.tw) = targets[i];
-                (d.px, d.py, d.gear) = (0.0, 0.0, 0.0);
-                let mut b = Body {
-                    vx: vx[i],
-                    vy: vy[i],
-                    w: self.w[i],
-                    version: 0,
-                };
-                drive(&mut b, d, jmax, tmax);
-                (vx[i], vy[i], self.w[i]) = (b.vx, b.vy, b.w);
+                self.drive[i].alone(&mut self.bodies[i], targets[i], jmax, tmax);
             }
-            self.warm.clear();
             return;
         }
-        // Body n is the ground the walls belong to: infinite mass, never moves.
-        self.bodies.clear();
-        for i in 0..n {
-            self.bodies.push(Body {
-                vx: vx[i],
-                vy: vy[i],
-                w: self.w[i],
-                version: 1,
-            });
+        // Version 1 marks the robots in contact (the ground keeps 0); nothing else reads
+        // the versions of the others, whose drive is solved once below.
+        for b in &mut self.bodies[..n] {
+            b.version = 0;
         }
-        self.bodies.push(Body::default());
-        self.in_contact.clear();
-        self.in_contact.resize(n, false);
-        // Warm start: a contact that existed in the previous sub-step starts from its
-        // accumulated impulses (a first contact does not, `cpArbiterApplyCachedImpulse`).
-        for c in &mut self.contacts {
-            self.in_contact[c.a as usize] = true;
+        for c in &self.contacts {
+            self.bodies[c.a as usize].version = 1;
             if (c.b as usize) < n {
-                self.in_contact[c.b as usize] = true;
-            }
-            if let Ok(p) = self.warm.binary_search_by_key(&c.key, |e| e.0) {
-                let (_, jn, jt) = self.warm[p];
-                c.jn = jn;
-                c.jt = jt;
-                apply(&mut self.bodies, c, jn, jt);
+                self.bodies[c.b as usize].version = 1;
             }
         }
+        self.warm_start(same_pairs);
         self.active.clear();
         for i in 0..n {
-            let d = &mut self.drive[i];
-            (d.tx, d.ty, d.tw) = targets[i];
-            let b = &mut self.bodies[i];
-            if self.in_contact[i] {
+            let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
+            if b.version == 1 {
+                (d.tx, d.ty, d.tw) = targets[i];
                 b.vx += d.px / MASS;
                 b.vy += d.py / MASS;
                 b.w += d.gear / MOMENT;
                 d.seen = 0;
                 self.active.push(i as u32);
             } else {
-                // Alone, the joints converge in one iteration: the drive's force limit.
-                d.px = 0.0;
-                d.py = 0.0;
-                d.gear = 0.0;
-                drive(b, d, jmax, tmax);
+                d.alone(b, targets[i], jmax, tmax);
             }
         }
         self.iterate(jmax, tmax);
-        for i in 0..n {
-            let b = &self.bodies[i];
-            vx[i] = b.vx;
-            vy[i] = b.vy;
-            self.w[i] = b.w;
+    }
+
+    /// Warm start: a contact that existed in the previous sub-step starts from its
+    /// accumulated impulses (a first contact does not, `cpArbiterApplyCachedImpulse`),
+    /// applied in contact order. Over the same pair list both contact lists are in slot
+    /// order, so one merge walk finds them; otherwise the previous ones are sorted by key.
+    fn warm_start(&mut self, same_pairs: bool) {
+        let bodies = &mut self.bodies;
+        if same_pairs {
+            let mut k = 0;
+            for c in &mut self.contacts {
+                while k < self.prev.len() && self.prev[k].slot < c.slot {
+                    k += 1;
+                }
+                if k < self.prev.len() && self.prev[k].slot == c.slot {
+                    (c.jn, c.jt) = (self.prev[k].jn, self.prev[k].jt);
+                    apply(bodies, c, c.jn, c.jt);
+                }
+            }
+        } else {
+            self.prev.sort_unstable_by_key(|e| e.key);
+            for c in &mut self.contacts {
+                if let Ok(p) = self.prev.binary_search_by_key(&c.key, |e| e.key) {
+                    (c.jn, c.jt) = (self.prev[p].jn, self.prev[p].jt);
+                    apply(bodies, c, c.jn, c.jt);
+                }
+            }
         }
-        self.warm.clear();
-        self.warm
-            .extend(self.contacts.iter().map(|c| (c.key, c.jn, c.jt)));
-        self.warm.sort_unstable_by_key(|e| e.0);
     }
 
     /// The contacts of this sub-step: pairs and walls whose gap is below `margin`.
@@ -248,7 +285,7 @@ impl Physics {
         let min_d = 2.0 * ROBOT_RADIUS;
         let reach = min_d + margin;
         self.contacts.clear();
-        for &(i, j) in pairs {
+        for (p, &(i, j)) in pairs.iter().enumerate() {
             let (a, b) = if i < j { (i, j) } else { (j, i) };
             let (ia, ib) = (a as usize, b as usize);
             let dx = x[ib] - x[ia];
@@ -267,6 +304,7 @@ impl Physics {
             let r = 0.5 * d;
             self.contacts.push(Contact {
                 key: (u64::from(a) << 32) | u64::from(b),
+                slot: p as u32,
                 a,
                 b,
                 nx,
@@ -301,6 +339,7 @@ impl Physics {
                 let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
                 self.contacts.push(Contact {
                     key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
+                    slot: (pairs.len() + WALLS * i + k) as u32,
                     a: i as u32,
                     b: n as u32,
                     nx,

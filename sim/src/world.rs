@@ -327,10 +327,14 @@ impl World {
         // Distance any robot may still travel before `pairs` could miss a contact.
         let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
         let mut pw = std::mem::take(&mut self.phys);
+        pw.load(&self.vx, &self.vy);
+        // The pair list of the previous sub-step's solve is `pairs` again unless it was
+        // rebuilt above or below (the solver then matches its warm start by slot).
+        let mut same_pairs = false;
         for step in 0..SUBSTEPS {
             let mut fastest: f64 = 0.0;
-            for i in 0..n {
-                fastest = fastest.max(self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]);
+            for b in pw.bodies() {
+                fastest = fastest.max(b.vx * b.vx + b.vy * b.vy);
             }
             slack -= fastest.sqrt() * dt + SKIN;
             if slack < 0.0 {
@@ -343,13 +347,14 @@ impl World {
                 self.grid
                     .for_each_pair(&self.x, &self.y, r, |i, j, _| pairs.push((i, j)));
                 slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
+                same_pairs = false;
             }
             self.old_x.copy_from_slice(&self.x);
             self.old_y.copy_from_slice(&self.y);
-            for i in 0..n {
-                self.x[i] += self.vx[i] * dt;
-                self.y[i] += self.vy[i] * dt;
-                self.theta[i] += pw.w[i] * dt;
+            for (i, b) in pw.bodies().iter().enumerate() {
+                self.x[i] += b.vx * dt;
+                self.y[i] += b.vy * dt;
+                self.theta[i] += b.w * dt;
             }
             if !self.project(&pairs) {
                 self.enforce_invariants(&pairs);
@@ -357,15 +362,16 @@ impl World {
             pw.solve(
                 &self.x,
                 &self.y,
-                &mut self.vx,
-                &mut self.vy,
                 &targets,
                 &pairs,
+                same_pairs,
                 self.arena.centre_apothem,
                 dt,
                 margin,
             );
+            same_pairs = true;
         }
+        pw.store(&mut self.vx, &mut self.vy);
         self.phys = pw;
         self.near_pairs = pairs;
         self.targets = targets;
