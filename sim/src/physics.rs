@@ -153,6 +153,44 @@ pub(crate) struct Physics {
     prev: Vec<Contact>,
     /// Robots with a contact in this sub-step, in index order.
     active: Vec<u32>,
+    /// Contact candidates found by the projection ([`crate::World`]'s `project`).
+    pub(crate) cand: Candidates,
+}
+
+/// Contact candidates, as found by the first projection pass of a sub-step: the pairs
+/// (indices) whose centres are closer than [`contact_reach`] and the robots whose centres
+/// lie beyond [`rim_radius`], in scan order. `valid` only when that pass moved nothing, so
+/// they were found at the poses the solve sees; the solve consumes them.
+#[derive(Debug, Default)]
+pub(crate) struct Candidates {
+    pub(crate) pairs: Vec<u32>,
+    pub(crate) rim: Vec<u32>,
+    pub(crate) valid: bool,
+    /// Collect in the next projection (its previous first pass moved nothing).
+    pub(crate) collect: bool,
+}
+
+/// A pair's centre offset from robot a to robot b (a < b) and its square length.
+#[derive(Clone, Copy, Debug)]
+struct PairOffset {
+    a: u32,
+    b: u32,
+    dx: f64,
+    dy: f64,
+    d2: f64,
+}
+
+/// Centre distance below which a pair gets a contact (the speculative `margin` of gap).
+#[inline]
+pub(crate) fn contact_reach(margin: f64) -> f64 {
+    2.0 * ROBOT_RADIUS + margin
+}
+
+/// Centre radius (of the arena's centre apothem `ca`) within which no wall is within
+/// `margin` of a robot, whatever its direction.
+#[inline]
+pub(crate) fn rim_radius(ca: f64, margin: f64) -> f64 {
+    ca - margin
 }
 
 impl Physics {
@@ -271,7 +309,9 @@ impl Physics {
         }
     }
 
-    /// The contacts of this sub-step: pairs and walls whose gap is below `margin`.
+    /// The contacts of this sub-step: pairs and walls whose gap is below `margin`. When
+    /// the projection's first pass moved nothing, it already found the candidates
+    /// ([`Candidates`]) at these very poses, so only they are looked at.
     fn find_contacts(
         &mut self,
         x: &[f64],
@@ -282,82 +322,140 @@ impl Physics {
         margin: f64,
     ) {
         let n = x.len();
-        let min_d = 2.0 * ROBOT_RADIUS;
-        let reach = min_d + margin;
+        let reach = contact_reach(margin);
         self.contacts.clear();
-        for (p, &(i, j)) in pairs.iter().enumerate() {
-            let (a, b) = if i < j { (i, j) } else { (j, i) };
-            let (ia, ib) = (a as usize, b as usize);
-            let dx = x[ib] - x[ia];
-            let dy = y[ib] - y[ia];
-            let d2 = dx * dx + dy * dy;
-            if d2 >= reach * reach {
+        let mut cand = std::mem::take(&mut self.cand);
+        if cand.valid {
+            for &p in &cand.pairs {
+                let o = Self::pair_offset(x, y, pairs, p as usize);
+                self.pair_contact(o, p as usize, dt);
+            }
+            for &i in &cand.rim {
+                self.wall_contacts(
+                    x[i as usize],
+                    y[i as usize],
+                    i as usize,
+                    n,
+                    pairs.len(),
+                    ca,
+                    dt,
+                    margin,
+                );
+            }
+        } else {
+            for p in 0..pairs.len() {
+                let o = Self::pair_offset(x, y, pairs, p);
+                if o.d2 < reach * reach {
+                    self.pair_contact(o, p, dt);
+                }
+            }
+            let quick = rim_radius(ca, margin);
+            for i in 0..n {
+                let (px, py) = (x[i], y[i]);
+                if px * px + py * py <= quick * quick {
+                    continue;
+                }
+                self.wall_contacts(px, py, i, n, pairs.len(), ca, dt, margin);
+            }
+        }
+        cand.valid = false;
+        self.cand = cand;
+    }
+
+    /// Pair `p`'s centre offset (lower index to higher) and squared distance.
+    #[inline(always)]
+    fn pair_offset(x: &[f64], y: &[f64], pairs: &[(u32, u32)], p: usize) -> PairOffset {
+        let (i, j) = pairs[p];
+        let (a, b) = if i < j { (i, j) } else { (j, i) };
+        let (ia, ib) = (a as usize, b as usize);
+        let dx = x[ib] - x[ia];
+        let dy = y[ib] - y[ia];
+        PairOffset {
+            a,
+            b,
+            dx,
+            dy,
+            d2: dx * dx + dy * dy,
+        }
+    }
+
+    /// The contact of pair `p`, whose gap is below the speculative margin.
+    fn pair_contact(&mut self, o: PairOffset, p: usize, dt: f64) {
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let PairOffset { a, b, dx, dy, d2 } = o;
+        let d = d2.sqrt();
+        let (nx, ny) = if d > 0.0 {
+            (dx / d, dy / d)
+        } else {
+            (1.0, 0.0)
+        };
+        // Contact point halfway between the centres (equal radii): r1 = −r2 = d/2.
+        let r = 0.5 * d;
+        self.contacts.push(Contact {
+            key: (u64::from(a) << 32) | u64::from(b),
+            slot: p as u32,
+            a,
+            b,
+            nx,
+            ny,
+            r1: r,
+            r2: -r,
+            inv_mb: 1.0 / MASS,
+            inv_ib: 1.0 / MOMENT,
+            n_mass: 0.5 * MASS,
+            t_mass: 1.0 / (2.0 / MASS + 2.0 * r * r / MOMENT),
+            allow: (d - min_d).max(0.0) / dt,
+            mu: ROBOT_FRICTION,
+            jn: 0.0,
+            jt: 0.0,
+            seen_a: 0,
+            seen_b: 0,
+        });
+    }
+
+    /// The contacts of robot `i` (centre `px`, `py`) with the walls within `margin`; `np`
+    /// pairs come before the walls in slot order.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn wall_contacts(
+        &mut self,
+        px: f64,
+        py: f64,
+        i: usize,
+        n: usize,
+        np: usize,
+        ca: f64,
+        dt: f64,
+        margin: f64,
+    ) {
+        for (k, &(nx, ny)) in WALL_NORMALS.iter().enumerate() {
+            let s = px * nx + py * ny - ca; // > 0: past the wall
+            if s <= -margin {
                 continue;
             }
-            let d = d2.sqrt();
-            let (nx, ny) = if d > 0.0 {
-                (dx / d, dy / d)
-            } else {
-                (1.0, 0.0)
-            };
-            // Contact point halfway between the centres (equal radii): r1 = −r2 = d/2.
-            let r = 0.5 * d;
+            // Contact point on the rim towards the wall, moved by half any penetration
+            // as in chipmunk's circle–polygon contact.
+            let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
             self.contacts.push(Contact {
-                key: (u64::from(a) << 32) | u64::from(b),
-                slot: p as u32,
-                a,
-                b,
+                key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
+                slot: (np + WALLS * i + k) as u32,
+                a: i as u32,
+                b: n as u32,
                 nx,
                 ny,
                 r1: r,
-                r2: -r,
-                inv_mb: 1.0 / MASS,
-                inv_ib: 1.0 / MOMENT,
-                n_mass: 0.5 * MASS,
-                t_mass: 1.0 / (2.0 / MASS + 2.0 * r * r / MOMENT),
-                allow: (d - min_d).max(0.0) / dt,
-                mu: ROBOT_FRICTION,
+                r2: 0.0,
+                inv_mb: 0.0,
+                inv_ib: 0.0,
+                n_mass: MASS,
+                t_mass: 1.0 / (1.0 / MASS + r * r / MOMENT),
+                allow: (-s).max(0.0) / dt,
+                mu: WALL_FRICTION,
                 jn: 0.0,
                 jt: 0.0,
                 seen_a: 0,
                 seen_b: 0,
             });
-        }
-        let quick = ca - margin;
-        for i in 0..n {
-            let (px, py) = (x[i], y[i]);
-            if px * px + py * py <= quick * quick {
-                continue;
-            }
-            for (k, &(nx, ny)) in WALL_NORMALS.iter().enumerate() {
-                let s = px * nx + py * ny - ca; // > 0: past the wall
-                if s <= -margin {
-                    continue;
-                }
-                // Contact point on the rim towards the wall, moved by half any penetration
-                // as in chipmunk's circle–polygon contact.
-                let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
-                self.contacts.push(Contact {
-                    key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
-                    slot: (pairs.len() + WALLS * i + k) as u32,
-                    a: i as u32,
-                    b: n as u32,
-                    nx,
-                    ny,
-                    r1: r,
-                    r2: 0.0,
-                    inv_mb: 0.0,
-                    inv_ib: 0.0,
-                    n_mass: MASS,
-                    t_mass: 1.0 / (1.0 / MASS + r * r / MOMENT),
-                    allow: (-s).max(0.0) / dt,
-                    mu: WALL_FRICTION,
-                    jn: 0.0,
-                    jt: 0.0,
-                    seen_a: 0,
-                    seen_b: 0,
-                });
-            }
         }
     }
 

@@ -19,7 +19,7 @@ use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::physics::Physics;
+use crate::physics::{contact_reach, rim_radius, Candidates, Physics};
 pub use crate::physics::{
     CONTACT_PASSES, MAX_ACCEL, OVERLAP_TOL, ROBOT_FRICTION, SKIN, SUBSTEPS, TICK, WALL_FRICTION,
 };
@@ -356,7 +356,11 @@ impl World {
                 self.y[i] += b.vy * dt;
                 self.theta[i] += b.w * dt;
             }
-            if !self.project(&pairs) {
+            let (cr, rr) = (
+                contact_reach(margin),
+                rim_radius(self.arena.centre_apothem, margin),
+            );
+            if !self.project(&pairs, &mut pw.cand, cr, rr) {
                 self.enforce_invariants(&pairs);
             }
             pw.solve(
@@ -379,53 +383,92 @@ impl World {
 
     /// Project residual overlaps away (robots give way by half each, walls push back), up
     /// to [`CONTACT_PASSES`] Gauss–Seidel passes; true when a pass found nothing to fix.
-    fn project(&mut self, pairs: &[(u32, u32)]) -> bool {
+    /// The first pass also collects the solve's contact candidates (`cand`: pairs closer
+    /// than `reach`, robots beyond the `rim` radius), which are valid for the solve only
+    /// if that pass moved nothing: the pairs are then scanned once per sub-step, not twice.
+    /// It collects only if the previous sub-step's first pass moved nothing either (in a
+    /// jam most do move something, and collecting would then be wasted).
+    fn project(
+        &mut self,
+        pairs: &[(u32, u32)],
+        cand: &mut Candidates,
+        reach: f64,
+        rim: f64,
+    ) -> bool {
+        cand.pairs.clear();
+        cand.rim.clear();
+        let collect = cand.collect;
+        let clean = if collect {
+            !self.projection_pass::<true>(pairs, cand, reach, rim)
+        } else {
+            !self.projection_pass::<false>(pairs, cand, reach, rim)
+        };
+        cand.valid = collect && clean;
+        cand.collect = clean;
+        clean
+            || (1..CONTACT_PASSES).any(|_| !self.projection_pass::<false>(pairs, cand, reach, rim))
+    }
+
+    /// One Gauss–Seidel projection pass; true when it moved a robot. `COLLECT`: also push
+    /// the contact candidates into `cand` (a separate instance, so the passes that do not
+    /// collect pay nothing for it). The candidate tests are the exact negations of the
+    /// solve's skip tests, so they agree even on a NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn projection_pass<const COLLECT: bool>(
+        &mut self,
+        pairs: &[(u32, u32)],
+        cand: &mut Candidates,
+        reach: f64,
+        rim: f64,
+    ) -> bool {
         let n = self.len();
         let min_d = 2.0 * ROBOT_RADIUS;
         let ca = self.arena.centre_apothem;
-        for _ in 0..CONTACT_PASSES {
-            let mut any = false;
-            for &(i, j) in pairs {
-                let (i, j) = (i as usize, j as usize);
-                let dx = self.x[j] - self.x[i];
-                let dy = self.y[j] - self.y[i];
-                let d2 = dx * dx + dy * dy;
-                if d2 >= min_d * min_d {
+        let mut any = false;
+        for (p, &(i, j)) in pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            let dx = self.x[j] - self.x[i];
+            let dy = self.y[j] - self.y[i];
+            let d2 = dx * dx + dy * dy;
+            if COLLECT && !(d2 >= reach * reach) {
+                cand.pairs.push(p as u32);
+            }
+            if d2 >= min_d * min_d {
+                continue;
+            }
+            any = true;
+            let d = d2.sqrt();
+            let (nx, ny) = if d > 0.0 {
+                (dx / d, dy / d)
+            } else {
+                (1.0, 0.0)
+            };
+            let half = 0.5 * (min_d + SKIN - d);
+            self.x[i] -= nx * half;
+            self.y[i] -= ny * half;
+            self.x[j] += nx * half;
+            self.y[j] += ny * half;
+        }
+        for i in 0..n {
+            let (x, y) = (self.x[i], self.y[i]);
+            let r2 = x * x + y * y;
+            if COLLECT && !(r2 <= rim * rim) {
+                cand.rim.push(i as u32);
+            }
+            if r2 <= ca * ca {
+                continue;
+            }
+            for &(nx, ny) in WALL_NORMALS.iter() {
+                let s = self.x[i] * nx + self.y[i] * ny - ca;
+                if s <= 0.0 {
                     continue;
                 }
                 any = true;
-                let d = d2.sqrt();
-                let (nx, ny) = if d > 0.0 {
-                    (dx / d, dy / d)
-                } else {
-                    (1.0, 0.0)
-                };
-                let half = 0.5 * (min_d + SKIN - d);
-                self.x[i] -= nx * half;
-                self.y[i] -= ny * half;
-                self.x[j] += nx * half;
-                self.y[j] += ny * half;
-            }
-            for i in 0..n {
-                let (x, y) = (self.x[i], self.y[i]);
-                if x * x + y * y <= ca * ca {
-                    continue;
-                }
-                for &(nx, ny) in WALL_NORMALS.iter() {
-                    let s = self.x[i] * nx + self.y[i] * ny - ca;
-                    if s <= 0.0 {
-                        continue;
-                    }
-                    any = true;
-                    self.x[i] -= (s + SKIN) * nx;
-                    self.y[i] -= (s + SKIN) * ny;
-                }
-            }
-            if !any {
-                return true;
+                self.x[i] -= (s + SKIN) * nx;
+                self.y[i] -= (s + SKIN) * ny;
             }
         }
-        false
+        any
     }
 
     /// Undo the sub-step for any robot left overlapping a wall or another robot, until none
