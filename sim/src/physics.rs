@@ -118,6 +118,8 @@ struct Drive {
     tx: f64,
     ty: f64,
     tw: f64,
+    /// All three targets are zero (the wheels are stopped).
+    idle: bool,
     px: f64,
     py: f64,
     gear: f64,
@@ -125,16 +127,14 @@ struct Drive {
 }
 
 impl Drive {
-    /// A robot alone: the targets of this sub-step, no joint impulse to warm-start, and,
-    /// unless the body is at rest with zero targets, the one iteration in which its joints
-    /// converge (the drive's force limit). At rest with zero targets that iteration is
-    /// exactly the identity (every impulse and velocity change is +0, and +0 + +0 = +0),
-    /// so it is skipped.
+    /// A robot alone: no joint impulse to warm-start and, unless the body is at rest with
+    /// zero targets, the one iteration in which its joints converge (the drive's force
+    /// limit). At rest with zero targets that iteration is exactly the identity (every
+    /// impulse and velocity change is +0, and +0 + +0 = +0), so it is skipped.
     #[inline]
-    fn alone(&mut self, b: &mut Body, target: (f64, f64, f64), jmax: f64, tmax: f64) {
-        (self.tx, self.ty, self.tw) = target;
+    fn alone(&mut self, b: &mut Body, jmax: f64, tmax: f64) {
         (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
-        if !(b.at_rest() && self.tx == 0.0 && self.ty == 0.0 && self.tw == 0.0) {
+        if !(self.idle && b.at_rest()) {
             drive(b, self, jmax, tmax);
         }
     }
@@ -209,10 +209,13 @@ impl Physics {
     }
 
     /// Take the robots' velocities at the start of a tick (the world's are the truth
-    /// between ticks).
-    pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64]) {
+    /// between ticks) and the tick's targets `(vx, vy, ω)` of their control bodies.
+    pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64], targets: &[(f64, f64, f64)]) {
         for (i, b) in self.bodies[..vx.len()].iter_mut().enumerate() {
             (b.vx, b.vy) = (vx[i], vy[i]);
+            let d = &mut self.drive[i];
+            (d.tx, d.ty, d.tw) = targets[i];
+            d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
         }
     }
 
@@ -224,7 +227,7 @@ impl Physics {
     }
 
     /// The velocity solve of one sub-step at the current (valid) poses: joints towards the
-    /// targets `(vx, vy, ω)` and the contacts of `pairs` and the walls (`ca`: the centres'
+    /// tick's targets ([`Physics::load`]) and the contacts of `pairs` and the walls (`ca`: the centres'
     /// apothem). A contact is built when the gap is below `margin` (speculative: its normal
     /// constraint lets the gap close within dt but not invert). `same_pairs`: `pairs` is
     /// the list of the previous sub-step, so contacts are matched by slot, not by key.
@@ -233,7 +236,6 @@ impl Physics {
         &mut self,
         x: &[f64],
         y: &[f64],
-        targets: &[(f64, f64, f64)],
         pairs: &[(u32, u32)],
         same_pairs: bool,
         ca: f64,
@@ -248,7 +250,7 @@ impl Physics {
         if self.contacts.is_empty() {
             // Every robot alone; nothing to warm-start next time.
             for i in 0..n {
-                self.drive[i].alone(&mut self.bodies[i], targets[i], jmax, tmax);
+                self.drive[i].alone(&mut self.bodies[i], jmax, tmax);
             }
             return;
         }
@@ -268,14 +270,13 @@ impl Physics {
         for i in 0..n {
             let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
             if b.version == 1 {
-                (d.tx, d.ty, d.tw) = targets[i];
                 b.vx += d.px / MASS;
                 b.vy += d.py / MASS;
                 b.w += d.gear / MOMENT;
                 d.seen = 0;
                 self.active.push(i as u32);
             } else {
-                d.alone(b, targets[i], jmax, tmax);
+                d.alone(b, jmax, tmax);
             }
         }
         self.iterate(jmax, tmax);

@@ -327,7 +327,7 @@ impl World {
         // Distance any robot may still travel before `pairs` could miss a contact.
         let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
         let mut pw = std::mem::take(&mut self.phys);
-        pw.load(&self.vx, &self.vy);
+        pw.load(&self.vx, &self.vy, &targets);
         // The pair list of the previous sub-step's solve is `pairs` again unless it was
         // rebuilt above or below (the solver then matches its warm start by slot).
         let mut same_pairs = false;
@@ -366,7 +366,6 @@ impl World {
             pw.solve(
                 &self.x,
                 &self.y,
-                &targets,
                 &pairs,
                 same_pairs,
                 self.arena.centre_apothem,
