@@ -111,6 +111,16 @@ struct Contact {
     seen_b: u32,
 }
 
+impl Contact {
+    /// +0 impulses between bodies at rest: a solve of the contact is then exactly the
+    /// identity (the relative velocity is ±0, the gap `allow` ≥ +0 never pulls, so both
+    /// impulses stay +0 and every velocity change is +0 − ±0 = +0), so it is skipped.
+    #[inline]
+    fn at_rest(&self, a: &Body, b: &Body) -> bool {
+        (self.jn.to_bits() | self.jt.to_bits()) == 0 && a.at_rest() && b.at_rest()
+    }
+}
+
 /// A robot's drive: the control body's velocity and spin, the accumulated impulses of the
 /// pivot and gear joints, and the body version the joints last saw.
 #[derive(Clone, Copy, Debug, Default)]
@@ -127,16 +137,24 @@ struct Drive {
 }
 
 impl Drive {
-    /// A robot alone: no joint impulse to warm-start and, unless the body is at rest with
-    /// zero targets, the one iteration in which its joints converge (the drive's force
-    /// limit). At rest with zero targets that iteration is exactly the identity (every
-    /// impulse and velocity change is +0, and +0 + +0 = +0), so it is skipped.
+    /// A robot alone: no joint impulse to warm-start and, unless [`Drive::at_rest`], the
+    /// one iteration in which its joints converge (the drive's force limit).
     #[inline]
     fn alone(&mut self, b: &mut Body, jmax: f64, tmax: f64) {
         (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
-        if !(self.idle && b.at_rest()) {
+        if !self.at_rest(b) {
             drive(b, self, jmax, tmax);
         }
+    }
+
+    /// Zero targets, +0 joint impulses and body `b` at rest: an iteration of the joints
+    /// is then exactly the identity (every impulse and velocity change is +0, and
+    /// +0 + ±0 = +0), so it is skipped.
+    #[inline]
+    fn at_rest(&self, b: &Body) -> bool {
+        self.idle
+            && (self.px.to_bits() | self.py.to_bits() | self.gear.to_bits()) == 0
+            && b.at_rest()
     }
 }
 
@@ -267,6 +285,7 @@ impl Physics {
         }
         self.warm_start(same_pairs);
         self.active.clear();
+        let mut resting = false;
         for i in 0..n {
             let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
             if b.version == 1 {
@@ -274,12 +293,19 @@ impl Physics {
                 b.vy += d.py / MASS;
                 b.w += d.gear / MOMENT;
                 d.seen = 0;
+                resting |= b.at_rest();
                 self.active.push(i as u32);
             } else {
                 d.alone(b, jmax, tmax);
             }
         }
-        self.iterate(jmax, tmax);
+        // Look for constraints at rest only where a body in contact is (in a jam none is,
+        // and the tests would be wasted).
+        if resting {
+            self.iterate::<true>(jmax, tmax);
+        } else {
+            self.iterate::<false>(jmax, tmax);
+        }
     }
 
     /// Warm start: a contact that existed in the previous sub-step starts from its
@@ -465,7 +491,8 @@ impl Physics {
     /// of the robots in contact. A constraint whose bodies did not change since its last
     /// solve is skipped (it would apply nothing), and the solve ends once an iteration
     /// changes nothing by more than [`CONVERGED`].
-    fn iterate(&mut self, jmax: f64, tmax: f64) {
+    /// `REST`: skip the constraints at rest ([`Contact::at_rest`], [`Drive::at_rest`]).
+    fn iterate<const REST: bool>(&mut self, jmax: f64, tmax: f64) {
         let bodies = &mut self.bodies;
         for _ in 0..SOLVER_ITERATIONS {
             let mut any = false;
@@ -473,6 +500,10 @@ impl Physics {
                 let (a, b) = (c.a as usize, c.b as usize);
                 let (ba, bb) = (bodies[a], bodies[b]);
                 if ba.version == c.seen_a && bb.version == c.seen_b {
+                    continue;
+                }
+                if REST && c.at_rest(&ba, &bb) {
+                    (c.seen_a, c.seen_b) = (ba.version, bb.version);
                     continue;
                 }
                 let (tx, ty) = (-c.ny, c.nx);
@@ -503,6 +534,10 @@ impl Physics {
             for &i in &self.active {
                 let (b, d) = (&mut bodies[i as usize], &mut self.drive[i as usize]);
                 if d.seen == b.version {
+                    continue;
+                }
+                if REST && d.at_rest(b) {
+                    d.seen = b.version;
                     continue;
                 }
                 if drive(b, d, jmax, tmax) > CONVERGED {
@@ -615,6 +650,43 @@ mod tests {
         // The gear joint reaches the fastest turn the wheels ask (24 cm/s apart) within
         // one sub-step.
         const { assert!(MAX_TORQUE * TICK / SUBSTEPS as f64 / MOMENT > 0.24 / 0.053) };
+    }
+
+    #[test]
+    fn constraints_at_rest_change_no_bit() {
+        // The premise of skipping them: solved anyway, a drive and a contact at rest leave
+        // every velocity and impulse +0, whatever the signs of the zero targets.
+        let (dt, margin) = (TICK / SUBSTEPS as f64, 0.005);
+        let mut p = Physics::new(2);
+        p.load(&[0.0; 2], &[0.0; 2], &[(0.0, -0.0, 0.0), (-0.0, 0.0, -0.0)]);
+        // 1 mm apart, and robot 1 touching the wall x = CENTRE_APOTHEM.
+        let x = [CENTRE_APOTHEM - 0.071, CENTRE_APOTHEM];
+        p.find_contacts(&x, &[0.0, 0.0], &[(1, 0)], CENTRE_APOTHEM, dt, margin);
+        assert_eq!(p.contacts.len(), 2, "a pair and a wall contact");
+        for i in 0..2 {
+            p.bodies[i].version = 1;
+            assert!(p.drive[i].at_rest(&p.bodies[i]));
+        }
+        for c in &p.contacts {
+            assert!(c.at_rest(&p.bodies[c.a as usize], &p.bodies[c.b as usize]));
+        }
+        p.active = vec![0, 1];
+        p.iterate::<false>(MAX_FORCE * dt, MAX_TORQUE * dt);
+        for (b, d) in p.bodies.iter().zip(&p.drive) {
+            assert_eq!(
+                [b.vx, b.vy, b.w, d.px, d.py, d.gear].map(f64::to_bits),
+                [0; 6]
+            );
+        }
+        for c in &p.contacts {
+            assert_eq!([c.jn, c.jt].map(f64::to_bits), [0; 2]);
+        }
+        let g = p.bodies[2];
+        assert_eq!(
+            [g.vx, g.vy, g.w].map(f64::to_bits),
+            [0; 3],
+            "the ground never moves"
+        );
     }
 
     #[test]
