@@ -332,9 +332,14 @@ impl World {
         // rebuilt above or below (the solver then matches its warm start by slot).
         let mut same_pairs = false;
         for step in 0..SUBSTEPS {
+            // A plain comparison: the same as `f64::max` here (a NaN is ignored by both, and
+            // a sum of squares is never −0), without its extra instructions.
             let mut fastest: f64 = 0.0;
             for b in pw.bodies() {
-                fastest = fastest.max(b.vx * b.vx + b.vy * b.vy);
+                let v2 = b.vx * b.vx + b.vy * b.vy;
+                if v2 > fastest {
+                    fastest = v2;
+                }
             }
             slack -= fastest.sqrt() * dt + SKIN;
             if slack < 0.0 {
