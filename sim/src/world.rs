@@ -434,7 +434,11 @@ impl World {
             let dx = self.x[j] - self.x[i];
             let dy = self.y[j] - self.y[i];
             let d2 = dx * dx + dy * dy;
-            if COLLECT && !(d2 >= reach * reach) {
+            if COLLECT {
+                // Beyond reach is beyond contact too (reach > 2r): one test for most pairs.
+                if d2 >= reach * reach {
+                    continue;
+                }
                 cand.pairs.push(p as u32);
             }
             if d2 >= min_d * min_d {
