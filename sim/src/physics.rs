@@ -245,10 +245,11 @@ impl Physics {
     }
 
     /// The velocity solve of one sub-step at the current (valid) poses: joints towards the
-    /// tick's targets ([`Physics::load`]) and the contacts of `pairs` and the walls (`ca`: the centres'
-    /// apothem). A contact is built when the gap is below `margin` (speculative: its normal
-    /// constraint lets the gap close within dt but not invert). `same_pairs`: `pairs` is
-    /// the list of the previous sub-step, so contacts are matched by slot, not by key.
+    /// tick's targets ([`Physics::load`]) and the contacts of `pairs` and the walls (`ca`:
+    /// the centres' apothem). A contact is built when the gap is below `margin`
+    /// (speculative: its normal constraint lets the gap close within dt but not invert).
+    /// `same_pairs`: `pairs` is the list of the previous sub-step, so contacts are matched
+    /// by slot, not by key.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
