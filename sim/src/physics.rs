@@ -22,7 +22,7 @@
 // Struct-of-arrays solve indexes several arrays by robot: range loops are the clear form.
 #![allow(clippy::needless_range_loop)]
 
-use crate::arena::{ROBOT_RADIUS, WALL_NORMALS};
+use crate::arena::{ROBOT_RADIUS, WALLS, WALL_NORMALS};
 
 /// Control period (s): 10 ticks per second.
 pub const TICK: f64 = 0.1;
@@ -63,13 +63,22 @@ pub const OVERLAP_TOL: f64 = 1e-9;
 pub const CONVERGED: f64 = 1e-4;
 
 /// A body in the solve: velocity, spin and a counter of its velocity changes (a constraint
-/// whose bodies did not change since it was last solved would apply nothing).
+/// whose bodies did not change since it was last solved would apply nothing). The bodies
+/// live in [`Physics`] for a whole tick, so a sub-step neither copies them in nor out.
 #[derive(Clone, Copy, Debug, Default)]
-struct Body {
-    vx: f64,
-    vy: f64,
-    w: f64,
+pub(crate) struct Body {
+    pub(crate) vx: f64,
+    pub(crate) vy: f64,
+    pub(crate) w: f64,
     version: u32,
+}
+
+impl Body {
+    /// Exactly +0 velocity and spin (bit patterns, not values: a −0 is not at rest).
+    #[inline]
+    fn at_rest(&self) -> bool {
+        (self.vx.to_bits() | self.vy.to_bits() | self.w.to_bits()) == 0
+    }
 }
 
 /// One contact of a sub-step between bodies `a` and `b` (b = n: the static walls): normal
@@ -79,6 +88,10 @@ struct Body {
 #[derive(Clone, Copy, Debug)]
 struct Contact {
     key: u64,
+    /// Position of the contact's source in this sub-step's scan: the index of the pair, or
+    /// `pairs.len() + WALLS·i + k` for wall k of robot i. Increases along the contact list,
+    /// so two sub-steps over the same pair list match their contacts in one merge walk.
+    slot: u32,
     a: u32,
     b: u32,
     nx: f64,
@@ -98,6 +111,16 @@ struct Contact {
     seen_b: u32,
 }
 
+impl Contact {
+    /// +0 impulses between bodies at rest: a solve of the contact is then exactly the
+    /// identity (the relative velocity is ±0, the gap `allow` ≥ +0 never pulls, so both
+    /// impulses stay +0 and every velocity change is +0 − ±0 = +0), so it is skipped.
+    #[inline]
+    fn at_rest(&self, a: &Body, b: &Body) -> bool {
+        (self.jn.to_bits() | self.jt.to_bits()) == 0 && a.at_rest() && b.at_rest()
+    }
+}
+
 /// A robot's drive: the control body's velocity and spin, the accumulated impulses of the
 /// pivot and gear joints, and the body version the joints last saw.
 #[derive(Clone, Copy, Debug, Default)]
@@ -105,136 +128,218 @@ struct Drive {
     tx: f64,
     ty: f64,
     tw: f64,
+    /// All three targets are zero (the wheels are stopped).
+    idle: bool,
     px: f64,
     py: f64,
     gear: f64,
     seen: u32,
 }
 
-/// The solver's state across sub-steps and ticks: spins, the joints' accumulated impulses
-/// (warm start, as `applyCachedImpulse`) and the previous sub-step's contact impulses.
+impl Drive {
+    /// A robot alone: no joint impulse to warm-start and, unless [`Drive::at_rest`], the
+    /// one iteration in which its joints converge (the drive's force limit).
+    #[inline]
+    fn alone(&mut self, b: &mut Body, jmax: f64, tmax: f64) {
+        (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
+        if !self.at_rest(b) {
+            drive(b, self, jmax, tmax);
+        }
+    }
+
+    /// Zero targets, +0 joint impulses and body `b` at rest: an iteration of the joints
+    /// is then exactly the identity (every impulse and velocity change is +0, and
+    /// +0 + ±0 = +0), so it is skipped.
+    #[inline]
+    fn at_rest(&self, b: &Body) -> bool {
+        self.idle
+            && (self.px.to_bits() | self.py.to_bits() | self.gear.to_bits()) == 0
+            && b.at_rest()
+    }
+}
+
+/// The solver's state across sub-steps and ticks: the bodies (within a tick), the joints'
+/// accumulated impulses (warm start, as `applyCachedImpulse`) and the previous sub-step's
+/// contacts with their impulses.
 #[derive(Debug, Default)]
 pub(crate) struct Physics {
-    /// Angular velocity per robot (rad/s).
-    pub(crate) w: Vec<f64>,
-    drive: Vec<Drive>,
+    /// Per robot, then the ground (index n: infinite mass, never moves, version 0).
     bodies: Vec<Body>,
+    drive: Vec<Drive>,
     contacts: Vec<Contact>,
-    /// (key, jn, jt) of the previous sub-step's contacts, sorted by key.
-    warm: Vec<(u64, f64, f64)>,
-    in_contact: Vec<bool>,
+    /// The previous sub-step's contacts (their final impulses), in scan order.
+    prev: Vec<Contact>,
     /// Robots with a contact in this sub-step, in index order.
     active: Vec<u32>,
+    /// Contact candidates found by the projection ([`crate::World`]'s `project`).
+    pub(crate) cand: Candidates,
+}
+
+/// Contact candidates, as found by the first projection pass of a sub-step: the pairs
+/// (indices) whose centres are closer than [`contact_reach`] and the robots whose centres
+/// lie beyond [`rim_radius`], in scan order. `valid` only when that pass moved nothing, so
+/// they were found at the poses the solve sees; the solve consumes them.
+#[derive(Debug, Default)]
+pub(crate) struct Candidates {
+    pub(crate) pairs: Vec<u32>,
+    pub(crate) rim: Vec<u32>,
+    pub(crate) valid: bool,
+    /// Collect in the next projection (its previous first pass moved nothing).
+    pub(crate) collect: bool,
+}
+
+/// A pair's centre offset from robot a to robot b (a < b) and its square length.
+#[derive(Clone, Copy, Debug)]
+struct PairOffset {
+    a: u32,
+    b: u32,
+    dx: f64,
+    dy: f64,
+    d2: f64,
+}
+
+/// Centre distance below which a pair gets a contact (the speculative `margin` of gap).
+#[inline]
+pub(crate) fn contact_reach(margin: f64) -> f64 {
+    2.0 * ROBOT_RADIUS + margin
+}
+
+/// Centre radius (of the arena's centre apothem `ca`) within which no wall is within
+/// `margin` of a robot, whatever its direction.
+#[inline]
+pub(crate) fn rim_radius(ca: f64, margin: f64) -> f64 {
+    ca - margin
 }
 
 impl Physics {
     pub(crate) fn new(n: usize) -> Physics {
         Physics {
-            w: vec![0.0; n],
+            bodies: vec![Body::default(); n + 1],
             drive: vec![Drive::default(); n],
             ..Physics::default()
         }
     }
 
+    /// The robots' bodies (index n, the ground, excluded): velocities and spins.
+    #[inline]
+    pub(crate) fn bodies(&self) -> &[Body] {
+        &self.bodies[..self.drive.len()]
+    }
+
+    /// Take the robots' velocities at the start of a tick (the world's are the truth
+    /// between ticks) and the tick's targets `(vx, vy, ω)` of their control bodies.
+    pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64], targets: &[(f64, f64, f64)]) {
+        for (i, b) in self.bodies[..vx.len()].iter_mut().enumerate() {
+            (b.vx, b.vy) = (vx[i], vy[i]);
+            let d = &mut self.drive[i];
+            (d.tx, d.ty, d.tw) = targets[i];
+            d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
+        }
+    }
+
+    /// Give the robots' velocities back at the end of a tick.
+    pub(crate) fn store(&self, vx: &mut [f64], vy: &mut [f64]) {
+        for (i, b) in self.bodies[..vx.len()].iter().enumerate() {
+            (vx[i], vy[i]) = (b.vx, b.vy);
+        }
+    }
+
     /// The velocity solve of one sub-step at the current (valid) poses: joints towards the
-    /// targets `(vx, vy, ω)` and the contacts of `pairs` and the walls (`ca`: the centres'
-    /// apothem). A contact is built when the gap is below `margin` (speculative: its normal
-    /// constraint lets the gap close within dt but not invert).
+    /// tick's targets ([`Physics::load`]) and the contacts of `pairs` and the walls (`ca`:
+    /// the centres' apothem). A contact is built when the gap is below `margin`
+    /// (speculative: its normal constraint lets the gap close within dt but not invert).
+    /// `same_pairs`: `pairs` is the list of the previous sub-step, so contacts are matched
+    /// by slot, not by key.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
         x: &[f64],
         y: &[f64],
-        vx: &mut [f64],
-        vy: &mut [f64],
-        targets: &[(f64, f64, f64)],
         pairs: &[(u32, u32)],
+        same_pairs: bool,
         ca: f64,
         dt: f64,
         margin: f64,
     ) {
         let n = x.len();
+        std::mem::swap(&mut self.prev, &mut self.contacts);
         self.find_contacts(x, y, pairs, ca, dt, margin);
         let jmax = MAX_FORCE * dt;
         let tmax = MAX_TORQUE * dt;
         if self.contacts.is_empty() {
-            // Every robot alone: the drive's force limits, nothing to warm-start next time.
+            // Every robot alone; nothing to warm-start next time.
             for i in 0..n {
-                let d = &mut self.drive[i];
-                (d.tx, d.ty, d.tw) = targets[i];
-                (d.px, d.py, d.gear) = (0.0, 0.0, 0.0);
-                let mut b = Body {
-                    vx: vx[i],
-                    vy: vy[i],
-                    w: self.w[i],
-                    version: 0,
-                };
-                drive(&mut b, d, jmax, tmax);
-                (vx[i], vy[i], self.w[i]) = (b.vx, b.vy, b.w);
+                self.drive[i].alone(&mut self.bodies[i], jmax, tmax);
             }
-            self.warm.clear();
             return;
         }
-        // Body n is the ground the walls belong to: infinite mass, never moves.
-        self.bodies.clear();
-        for i in 0..n {
-            self.bodies.push(Body {
-                vx: vx[i],
-                vy: vy[i],
-                w: self.w[i],
-                version: 1,
-            });
+        // Version 1 marks the robots in contact (the ground keeps 0); nothing else reads
+        // the versions of the others, whose drive is solved once below.
+        for b in &mut self.bodies[..n] {
+            b.version = 0;
         }
-        self.bodies.push(Body::default());
-        self.in_contact.clear();
-        self.in_contact.resize(n, false);
-        // Warm start: a contact that existed in the previous sub-step starts from its
-        // accumulated impulses (a first contact does not, `cpArbiterApplyCachedImpulse`).
-        for c in &mut self.contacts {
-            self.in_contact[c.a as usize] = true;
+        for c in &self.contacts {
+            self.bodies[c.a as usize].version = 1;
             if (c.b as usize) < n {
-                self.in_contact[c.b as usize] = true;
-            }
-            if let Ok(p) = self.warm.binary_search_by_key(&c.key, |e| e.0) {
-                let (_, jn, jt) = self.warm[p];
-                c.jn = jn;
-                c.jt = jt;
-                apply(&mut self.bodies, c, jn, jt);
+                self.bodies[c.b as usize].version = 1;
             }
         }
+        self.warm_start(same_pairs);
         self.active.clear();
+        let mut resting = false;
         for i in 0..n {
-            let d = &mut self.drive[i];
-            (d.tx, d.ty, d.tw) = targets[i];
-            let b = &mut self.bodies[i];
-            if self.in_contact[i] {
+            let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
+            if b.version == 1 {
                 b.vx += d.px / MASS;
                 b.vy += d.py / MASS;
                 b.w += d.gear / MOMENT;
                 d.seen = 0;
+                resting |= b.at_rest();
                 self.active.push(i as u32);
             } else {
-                // Alone, the joints converge in one iteration: the drive's force limit.
-                d.px = 0.0;
-                d.py = 0.0;
-                d.gear = 0.0;
-                drive(b, d, jmax, tmax);
+                d.alone(b, jmax, tmax);
             }
         }
-        self.iterate(jmax, tmax);
-        for i in 0..n {
-            let b = &self.bodies[i];
-            vx[i] = b.vx;
-            vy[i] = b.vy;
-            self.w[i] = b.w;
+        // Look for constraints at rest only where a body in contact is (in a jam none is,
+        // and the tests would be wasted).
+        if resting {
+            self.iterate::<true>(jmax, tmax);
+        } else {
+            self.iterate::<false>(jmax, tmax);
         }
-        self.warm.clear();
-        self.warm
-            .extend(self.contacts.iter().map(|c| (c.key, c.jn, c.jt)));
-        self.warm.sort_unstable_by_key(|e| e.0);
     }
 
-    /// The contacts of this sub-step: pairs and walls whose gap is below `margin`.
+    /// Warm start: a contact that existed in the previous sub-step starts from its
+    /// accumulated impulses (a first contact does not, `cpArbiterApplyCachedImpulse`),
+    /// applied in contact order. Over the same pair list both contact lists are in slot
+    /// order, so one merge walk finds them; otherwise the previous ones are sorted by key.
+    fn warm_start(&mut self, same_pairs: bool) {
+        let bodies = &mut self.bodies;
+        if same_pairs {
+            let mut k = 0;
+            for c in &mut self.contacts {
+                while k < self.prev.len() && self.prev[k].slot < c.slot {
+                    k += 1;
+                }
+                if k < self.prev.len() && self.prev[k].slot == c.slot {
+                    (c.jn, c.jt) = (self.prev[k].jn, self.prev[k].jt);
+                    apply(bodies, c, c.jn, c.jt);
+                }
+            }
+        } else {
+            self.prev.sort_unstable_by_key(|e| e.key);
+            for c in &mut self.contacts {
+                if let Ok(p) = self.prev.binary_search_by_key(&c.key, |e| e.key) {
+                    (c.jn, c.jt) = (self.prev[p].jn, self.prev[p].jt);
+                    apply(bodies, c, c.jn, c.jt);
+                }
+            }
+        }
+    }
+
+    /// The contacts of this sub-step: pairs and walls whose gap is below `margin`. When
+    /// the projection's first pass moved nothing, it already found the candidates
+    /// ([`Candidates`]) at these very poses, so only they are looked at.
     fn find_contacts(
         &mut self,
         x: &[f64],
@@ -245,80 +350,140 @@ impl Physics {
         margin: f64,
     ) {
         let n = x.len();
-        let min_d = 2.0 * ROBOT_RADIUS;
-        let reach = min_d + margin;
+        let reach = contact_reach(margin);
         self.contacts.clear();
-        for &(i, j) in pairs {
-            let (a, b) = if i < j { (i, j) } else { (j, i) };
-            let (ia, ib) = (a as usize, b as usize);
-            let dx = x[ib] - x[ia];
-            let dy = y[ib] - y[ia];
-            let d2 = dx * dx + dy * dy;
-            if d2 >= reach * reach {
+        let mut cand = std::mem::take(&mut self.cand);
+        if cand.valid {
+            for &p in &cand.pairs {
+                let o = Self::pair_offset(x, y, pairs, p as usize);
+                self.pair_contact(o, p as usize, dt);
+            }
+            for &i in &cand.rim {
+                self.wall_contacts(
+                    x[i as usize],
+                    y[i as usize],
+                    i as usize,
+                    n,
+                    pairs.len(),
+                    ca,
+                    dt,
+                    margin,
+                );
+            }
+        } else {
+            for p in 0..pairs.len() {
+                let o = Self::pair_offset(x, y, pairs, p);
+                if o.d2 < reach * reach {
+                    self.pair_contact(o, p, dt);
+                }
+            }
+            let quick = rim_radius(ca, margin);
+            for i in 0..n {
+                let (px, py) = (x[i], y[i]);
+                if px * px + py * py <= quick * quick {
+                    continue;
+                }
+                self.wall_contacts(px, py, i, n, pairs.len(), ca, dt, margin);
+            }
+        }
+        cand.valid = false;
+        self.cand = cand;
+    }
+
+    /// Pair `p`'s centre offset (lower index to higher) and squared distance.
+    #[inline(always)]
+    fn pair_offset(x: &[f64], y: &[f64], pairs: &[(u32, u32)], p: usize) -> PairOffset {
+        let (i, j) = pairs[p];
+        let (a, b) = if i < j { (i, j) } else { (j, i) };
+        let (ia, ib) = (a as usize, b as usize);
+        let dx = x[ib] - x[ia];
+        let dy = y[ib] - y[ia];
+        PairOffset {
+            a,
+            b,
+            dx,
+            dy,
+            d2: dx * dx + dy * dy,
+        }
+    }
+
+    /// The contact of pair `p`, whose gap is below the speculative margin.
+    fn pair_contact(&mut self, o: PairOffset, p: usize, dt: f64) {
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let PairOffset { a, b, dx, dy, d2 } = o;
+        let d = d2.sqrt();
+        let (nx, ny) = if d > 0.0 {
+            (dx / d, dy / d)
+        } else {
+            (1.0, 0.0)
+        };
+        // Contact point halfway between the centres (equal radii): r1 = −r2 = d/2.
+        let r = 0.5 * d;
+        self.contacts.push(Contact {
+            key: (u64::from(a) << 32) | u64::from(b),
+            slot: p as u32,
+            a,
+            b,
+            nx,
+            ny,
+            r1: r,
+            r2: -r,
+            inv_mb: 1.0 / MASS,
+            inv_ib: 1.0 / MOMENT,
+            n_mass: 0.5 * MASS,
+            t_mass: 1.0 / (2.0 / MASS + 2.0 * r * r / MOMENT),
+            allow: (d - min_d).max(0.0) / dt,
+            mu: ROBOT_FRICTION,
+            jn: 0.0,
+            jt: 0.0,
+            seen_a: 0,
+            seen_b: 0,
+        });
+    }
+
+    /// The contacts of robot `i` (centre `px`, `py`) with the walls within `margin`; `np`
+    /// pairs come before the walls in slot order.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn wall_contacts(
+        &mut self,
+        px: f64,
+        py: f64,
+        i: usize,
+        n: usize,
+        np: usize,
+        ca: f64,
+        dt: f64,
+        margin: f64,
+    ) {
+        for (k, &(nx, ny)) in WALL_NORMALS.iter().enumerate() {
+            let s = px * nx + py * ny - ca; // > 0: past the wall
+            if s <= -margin {
                 continue;
             }
-            let d = d2.sqrt();
-            let (nx, ny) = if d > 0.0 {
-                (dx / d, dy / d)
-            } else {
-                (1.0, 0.0)
-            };
-            // Contact point halfway between the centres (equal radii): r1 = −r2 = d/2.
-            let r = 0.5 * d;
+            // Contact point on the rim towards the wall, moved by half any penetration
+            // as in chipmunk's circle–polygon contact.
+            let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
             self.contacts.push(Contact {
-                key: (u64::from(a) << 32) | u64::from(b),
-                a,
-                b,
+                key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
+                slot: (np + WALLS * i + k) as u32,
+                a: i as u32,
+                b: n as u32,
                 nx,
                 ny,
                 r1: r,
-                r2: -r,
-                inv_mb: 1.0 / MASS,
-                inv_ib: 1.0 / MOMENT,
-                n_mass: 0.5 * MASS,
-                t_mass: 1.0 / (2.0 / MASS + 2.0 * r * r / MOMENT),
-                allow: (d - min_d).max(0.0) / dt,
-                mu: ROBOT_FRICTION,
+                r2: 0.0,
+                inv_mb: 0.0,
+                inv_ib: 0.0,
+                n_mass: MASS,
+                t_mass: 1.0 / (1.0 / MASS + r * r / MOMENT),
+                allow: (-s).max(0.0) / dt,
+                mu: WALL_FRICTION,
                 jn: 0.0,
                 jt: 0.0,
                 seen_a: 0,
                 seen_b: 0,
             });
-        }
-        let quick = ca - margin;
-        for i in 0..n {
-            let (px, py) = (x[i], y[i]);
-            if px * px + py * py <= quick * quick {
-                continue;
-            }
-            for (k, &(nx, ny)) in WALL_NORMALS.iter().enumerate() {
-                let s = px * nx + py * ny - ca; // > 0: past the wall
-                if s <= -margin {
-                    continue;
-                }
-                // Contact point on the rim towards the wall, moved by half any penetration
-                // as in chipmunk's circle–polygon contact.
-                let r = ROBOT_RADIUS - 0.5 * s.max(0.0);
-                self.contacts.push(Contact {
-                    key: (u64::from(i as u32) << 32) | (u64::from(u32::MAX) - k as u64),
-                    a: i as u32,
-                    b: n as u32,
-                    nx,
-                    ny,
-                    r1: r,
-                    r2: 0.0,
-                    inv_mb: 0.0,
-                    inv_ib: 0.0,
-                    n_mass: MASS,
-                    t_mass: 1.0 / (1.0 / MASS + r * r / MOMENT),
-                    allow: (-s).max(0.0) / dt,
-                    mu: WALL_FRICTION,
-                    jn: 0.0,
-                    jt: 0.0,
-                    seen_a: 0,
-                    seen_b: 0,
-                });
-            }
         }
     }
 
@@ -327,7 +492,8 @@ impl Physics {
     /// of the robots in contact. A constraint whose bodies did not change since its last
     /// solve is skipped (it would apply nothing), and the solve ends once an iteration
     /// changes nothing by more than [`CONVERGED`].
-    fn iterate(&mut self, jmax: f64, tmax: f64) {
+    /// `REST`: skip the constraints at rest ([`Contact::at_rest`], [`Drive::at_rest`]).
+    fn iterate<const REST: bool>(&mut self, jmax: f64, tmax: f64) {
         let bodies = &mut self.bodies;
         for _ in 0..SOLVER_ITERATIONS {
             let mut any = false;
@@ -335,6 +501,10 @@ impl Physics {
                 let (a, b) = (c.a as usize, c.b as usize);
                 let (ba, bb) = (bodies[a], bodies[b]);
                 if ba.version == c.seen_a && bb.version == c.seen_b {
+                    continue;
+                }
+                if REST && c.at_rest(&ba, &bb) {
+                    (c.seen_a, c.seen_b) = (ba.version, bb.version);
                     continue;
                 }
                 let (tx, ty) = (-c.ny, c.nx);
@@ -365,6 +535,10 @@ impl Physics {
             for &i in &self.active {
                 let (b, d) = (&mut bodies[i as usize], &mut self.drive[i as usize]);
                 if d.seen == b.version {
+                    continue;
+                }
+                if REST && d.at_rest(b) {
+                    d.seen = b.version;
                     continue;
                 }
                 if drive(b, d, jmax, tmax) > CONVERGED {
@@ -477,6 +651,43 @@ mod tests {
         // The gear joint reaches the fastest turn the wheels ask (24 cm/s apart) within
         // one sub-step.
         const { assert!(MAX_TORQUE * TICK / SUBSTEPS as f64 / MOMENT > 0.24 / 0.053) };
+    }
+
+    #[test]
+    fn constraints_at_rest_change_no_bit() {
+        // The premise of skipping them: solved anyway, a drive and a contact at rest leave
+        // every velocity and impulse +0, whatever the signs of the zero targets.
+        let (dt, margin) = (TICK / SUBSTEPS as f64, 0.005);
+        let mut p = Physics::new(2);
+        p.load(&[0.0; 2], &[0.0; 2], &[(0.0, -0.0, 0.0), (-0.0, 0.0, -0.0)]);
+        // 1 mm apart, and robot 1 touching the wall x = CENTRE_APOTHEM.
+        let x = [CENTRE_APOTHEM - 0.071, CENTRE_APOTHEM];
+        p.find_contacts(&x, &[0.0, 0.0], &[(1, 0)], CENTRE_APOTHEM, dt, margin);
+        assert_eq!(p.contacts.len(), 2, "a pair and a wall contact");
+        for i in 0..2 {
+            p.bodies[i].version = 1;
+            assert!(p.drive[i].at_rest(&p.bodies[i]));
+        }
+        for c in &p.contacts {
+            assert!(c.at_rest(&p.bodies[c.a as usize], &p.bodies[c.b as usize]));
+        }
+        p.active = vec![0, 1];
+        p.iterate::<false>(MAX_FORCE * dt, MAX_TORQUE * dt);
+        for (b, d) in p.bodies.iter().zip(&p.drive) {
+            assert_eq!(
+                [b.vx, b.vy, b.w, d.px, d.py, d.gear].map(f64::to_bits),
+                [0; 6]
+            );
+        }
+        for c in &p.contacts {
+            assert_eq!([c.jn, c.jt].map(f64::to_bits), [0; 2]);
+        }
+        let g = p.bodies[2];
+        assert_eq!(
+            [g.vx, g.vy, g.w].map(f64::to_bits),
+            [0; 3],
+            "the ground never moves"
+        );
     }
 
     #[test]
