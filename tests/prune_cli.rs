@@ -1,32 +1,14 @@
 //! End-to-end: `btc prune` prints the canonical tree without its never-ticked nodes; the
 //! output is a valid tree and a fixpoint (pruning it again changes nothing).
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
-
-fn btc(args: &[&str], stdin: Option<&str>) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run btc");
-    if let Some(text) = stdin {
-        // btc may exit before reading (usage errors): a broken pipe is not a failure.
-        if let Some(mut pipe) = child.stdin.take() {
-            let _ = pipe.write_all(text.as_bytes());
-        }
-    }
-    drop(child.stdin.take());
-    child.wait_with_output().expect("wait for btc")
-}
+mod common;
+use common::btc;
 
 const DEAD: &str = "// explores forever: the rest is never ticked\nsequence {\n    exploration(tau = 5)\n    selector {\n        black_floor(beta = 0.5)\n        stop\n    }\n    emit_signal(s = 1)\n}\n";
 
 #[test]
 fn removes_dead_nodes_and_is_a_fixpoint() {
-    let out = btc(&["prune", "-"], Some(DEAD));
+    let out = btc(&["prune", "-"], DEAD.as_bytes());
     assert_eq!(out.status.code(), Some(0), "{out:?}");
     let pruned = String::from_utf8(out.stdout).expect("utf-8");
     assert_eq!(pruned, "sequence {\n    exploration(tau = 5)\n}\n");
@@ -34,19 +16,19 @@ fn removes_dead_nodes_and_is_a_fixpoint() {
     assert!(err.contains("removed 4 never-ticked nodes"), "{err}");
 
     // Prune again: nothing changes.
-    let again = btc(&["prune", "-"], Some(&pruned));
+    let again = btc(&["prune", "-"], pruned.as_bytes());
     assert_eq!(String::from_utf8_lossy(&again.stdout), pruned);
     assert!(String::from_utf8_lossy(&again.stderr).contains("removed 0 never-ticked nodes"));
 
     // The result is a valid Cedrata tree.
-    let check = btc(&["check", "-"], Some(&pruned));
+    let check = btc(&["check", "-"], pruned.as_bytes());
     assert_eq!(check.status.code(), Some(0), "{check:?}");
 }
 
 #[test]
 fn the_profile_decides_what_is_dead() {
     let src = "selector {\n    selector* {\n        black_floor(beta = 0.5)\n    }\n    stop\n}\n";
-    let paper = btc(&["prune", "-", "--quiet"], Some(src));
+    let paper = btc(&["prune", "-", "--quiet"], src.as_bytes());
     assert_eq!(
         String::from_utf8_lossy(&paper.stdout),
         "selector {\n    black_floor(beta = 0.5)\n    stop\n}\n"
@@ -56,7 +38,7 @@ fn the_profile_decides_what_is_dead() {
     // child can fail, which it turns into success.
     let automode = btc(
         &["prune", "-", "--quiet", "--profile", "automode"],
-        Some(src),
+        src.as_bytes(),
     );
     assert_eq!(
         String::from_utf8_lossy(&automode.stdout),
@@ -72,7 +54,7 @@ fn writes_a_file_and_rejects_invalid_trees() {
     let out_path = dir.join("pruned.bt");
     let out = btc(
         &["prune", "-", "-o", out_path.to_str().expect("utf-8 path")],
-        Some(DEAD),
+        DEAD.as_bytes(),
     );
     assert_eq!(out.status.code(), Some(0));
     assert!(out.stdout.is_empty());
@@ -81,11 +63,11 @@ fn writes_a_file_and_rejects_invalid_trees() {
         "sequence {\n    exploration(tau = 5)\n}\n"
     );
 
-    let bad = btc(&["prune", "-"], Some("sequence { exploration(tau = 0) }"));
+    let bad = btc(&["prune", "-"], b"sequence { exploration(tau = 0) }");
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("error"));
     assert_eq!(
-        btc(&["prune", "-", "--profile", "x"], Some(DEAD))
+        btc(&["prune", "-", "--profile", "x"], DEAD.as_bytes())
             .status
             .code(),
         Some(2)
@@ -101,10 +83,10 @@ fn examples_are_already_pruned_or_shrink() {
             continue;
         }
         let p = path.to_str().expect("utf-8 path");
-        let out = btc(&["prune", p, "--quiet"], None);
+        let out = btc(&["prune", p, "--quiet"], b"");
         assert_eq!(out.status.code(), Some(0), "{p}: {out:?}");
         let pruned = String::from_utf8(out.stdout).expect("utf-8");
-        let again = btc(&["prune", "-", "--quiet"], Some(&pruned));
+        let again = btc(&["prune", "-", "--quiet"], pruned.as_bytes());
         assert_eq!(String::from_utf8_lossy(&again.stdout), pruned, "{p}");
     }
 }
