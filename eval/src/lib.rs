@@ -34,6 +34,7 @@ pub mod budget;
 pub mod cache;
 pub mod cedrata;
 pub mod checkpoint;
+pub mod cpu_time;
 pub mod log;
 pub mod progress;
 pub mod session;

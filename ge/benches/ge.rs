@@ -26,27 +26,12 @@
 //! b15a742, 1000 genomes map in 212 ns, 8 genomes, whose derivations the predictor
 //! learns, in 129 ns, best of 3) and the loop itself.
 
+use bt_eval::cpu_time::{load_average, CpuClock};
 use bt_eval::FnEvaluator;
 use bt_ge::{run, Control, GeConfig, Grammar, Invalid, MapLimits, Scratch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use std::time::Instant;
-
-/// On-CPU time of this thread (Linux `schedstat`), so that figures stay meaningful on a
-/// machine shared with other jobs; falls back to wall time elsewhere.
-fn cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
-
-/// Seconds this thread spent on a CPU since `c0` (wall time when schedstat is missing).
-fn cpu_secs(c0: Option<u64>, t: &Instant) -> f64 {
-    match (c0, cpu_ns()) {
-        (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
-        _ => t.elapsed().as_secs_f64(),
-    }
-}
 
 fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
     v.sort_by(f64::total_cmp);
@@ -65,10 +50,9 @@ fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: Option<f64>) {
 }
 
 fn main() {
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "rates per second of on-CPU time of the bench thread; load average {}",
-        load.trim()
+        load_average()
     );
     let g = Grammar::cedrata().expect("bt.pest compiles");
     let mut rng = ChaCha8Rng::seed_from_u64(43);
@@ -111,8 +95,7 @@ fn main() {
     let passes = 8;
     let mut rates = Vec::new();
     for _ in 0..7 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let mut ok = 0usize;
         for _ in 0..passes {
             for genome in &genomes {
@@ -124,7 +107,7 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push((passes * genomes.len()) as f64 / cpu_secs(c0, &t));
+        rates.push((passes * genomes.len()) as f64 / clock.secs());
     }
     report(
         "genotype→phenotype, random genomes U[100,300]",
@@ -137,8 +120,7 @@ fn main() {
     // cache miss on its genome).
     let mut rates = Vec::new();
     for _ in 0..7 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let mut ok = 0usize;
         for _ in 0..100 * passes {
             for genome in &genomes[..1000] {
@@ -150,7 +132,7 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push((100_000 * passes) as f64 / cpu_secs(c0, &t));
+        rates.push((100_000 * passes) as f64 / clock.secs());
     }
     report(
         "genotype→phenotype, 1000 genomes in cache ×800",
@@ -164,8 +146,7 @@ fn main() {
 
     let mut rates = Vec::new();
     for _ in 0..3 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let mut ok = 0usize;
         for genome in &genomes[..20_000] {
             if g.map(genome, MapLimits::default(), &mut s).is_ok()
@@ -175,7 +156,7 @@ fn main() {
             }
         }
         black_box(ok);
-        rates.push(20_000.0 / cpu_secs(c0, &t));
+        rates.push(20_000.0 / clock.secs());
     }
     report(
         "genotype→checked tree (map + pest parse + check)",
@@ -186,14 +167,13 @@ fn main() {
 
     let mut rates = Vec::new();
     for _ in 0..3 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let mut n = 0usize;
         for _ in 0..200_000 {
             n += bt_ge::ops::uniform_tree(&g, &mut rng, 1000, 90).len();
         }
         black_box(n);
-        rates.push(200_000.0 / cpu_secs(c0, &t));
+        rates.push(200_000.0 / clock.secs());
     }
     report("uniform_tree initialisation", "inds", rates, Some(3_445.0));
 
@@ -208,11 +188,10 @@ fn main() {
     let mut rates = Vec::new();
     let mut last = None;
     for seed in 0..3 {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
         let children = 100.0 * r.generations as f64;
-        rates.push(children / cpu_secs(c0, &t));
+        rates.push(children / clock.secs());
         last = Some(r);
     }
     report(

@@ -12,17 +12,11 @@
 //! sample's on-CPU time per mapping: N = 1000 keeps the genomes in cache, N = 100 000 does
 //! not.
 
+use bt_eval::cpu_time::CpuClock;
 use bt_ge::{Grammar, MapLimits, Scratch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use std::time::Instant;
-
-/// On-CPU nanoseconds of this thread (Linux), else `None`.
-fn cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
 
 #[inline(never)]
 fn map_all(g: &Grammar, genomes: &[Vec<u32>], s: &mut Scratch, reps: usize) -> usize {
@@ -62,13 +56,9 @@ fn main() {
     let mut s = Scratch::default();
     let (mut best, mut bytes) = (f64::INFINITY, 0);
     for _ in 0..samples {
-        let (c0, t) = (cpu_ns(), Instant::now());
+        let clock = CpuClock::start();
         bytes = map_all(&g, &genomes, &mut s, reps);
-        let secs = match (c0, cpu_ns()) {
-            (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
-            _ => t.elapsed().as_secs_f64(),
-        };
-        best = best.min(secs);
+        best = best.min(clock.secs());
     }
     let maps = (n * reps) as f64;
     println!(

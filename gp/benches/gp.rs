@@ -25,6 +25,7 @@
 //!   grammar's printer allocates per leaf and per value).
 //! - node count: 1.22M [0.92M–1.24M], ×83; 7.1k instructions (before: 524k, 18.5k).
 
+use bt_eval::cpu_time::{load_average, CpuClock};
 use bt_eval::FnEvaluator;
 use bt_gp::gen::half_and_half;
 use bt_gp::ops;
@@ -33,24 +34,8 @@ use bt_grammar::Tree;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use std::time::Instant;
 
 const SHAPE: TreeShape = TreeShape { p_subtree: 0.5 };
-
-/// On-CPU time of this thread (Linux `schedstat`), so that figures stay meaningful on a
-/// machine shared with other jobs; falls back to wall time elsewhere.
-fn cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
-}
-
-/// Seconds this thread spent on a CPU since `c0` (wall time when schedstat is missing).
-fn cpu_secs(c0: Option<u64>, t: &Instant) -> f64 {
-    match (c0, cpu_ns()) {
-        (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
-        _ => t.elapsed().as_secs_f64(),
-    }
-}
 
 fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
     v.sort_by(f64::total_cmp);
@@ -68,10 +53,9 @@ fn report(what: &str, unit: &str, rates: Vec<f64>, baseline: f64) {
 type Op = fn(&mut ChaCha8Rng, &mut Genome, &mut Genome) -> bool;
 
 fn main() {
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "rates per second of on-CPU time of the bench thread; load average {}",
-        load.trim()
+        load_average()
     );
     let ops: [(&str, Op, f64); 5] = [
         ("one-point crossover (pairs)", ops::crossover, 104_185.0),
@@ -126,14 +110,13 @@ fn main() {
     let init: Vec<Genome> = (0..1000).map(|_| half_and_half(&mut rng, SHAPE)).collect();
     let mut rates = Vec::new();
     for _ in 0..(if gen_only { 0 } else { 3 }) {
-        let c0 = cpu_ns();
-        let t = Instant::now();
+        let clock = CpuClock::start();
         let mut n = 0;
         for _ in 0..200_000 {
             n += half_and_half(&mut rng, SHAPE).len();
         }
         black_box(n);
-        rates.push(200_000.0 / cpu_secs(c0, &t));
+        rates.push(200_000.0 / clock.secs());
     }
     if !rates.is_empty() {
         report("half-and-half initialisation", "trees", rates, 51_888.0);
@@ -141,15 +124,14 @@ fn main() {
     for (name, op, base) in ops.iter().filter(|_| !gen_only) {
         let mut rates = Vec::new();
         for _ in 0..3 {
-            let c0 = cpu_ns();
-            let t = Instant::now();
+            let clock = CpuClock::start();
             for i in 0..200_000 {
                 let mut a = init[i % 1000];
                 let mut b = init[(i * 7 + 3) % 1000];
                 black_box(op(&mut rng, &mut a, &mut b));
                 black_box((&a, &b));
             }
-            rates.push(200_000.0 / cpu_secs(c0, &t));
+            rates.push(200_000.0 / clock.secs());
         }
         report(&format!("{name} (with 2 clones)"), "ops", rates, *base);
     }
@@ -189,10 +171,9 @@ fn main() {
         let mut rates = Vec::new();
         let mut last = None;
         for seed in 0..3 {
-            let c0 = cpu_ns();
-            let t = Instant::now();
+            let clock = CpuClock::start();
             let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
-            rates.push(22.0 * r.generations as f64 / cpu_secs(c0, &t));
+            rates.push(22.0 * r.generations as f64 / clock.secs());
             last = Some(r);
         }
         report(

@@ -3,6 +3,7 @@
 //! cores, the share of time per phase, and scaling at constant density (20, 100, 1000
 //! robots in arenas scaled by √(n/20), so the robots per m² stay those of the paper).
 
+use bt_eval::cpu_time::{load_average, thread_cpu};
 use bt_runtime::{Interpreter, Profile, Program};
 use std::time::{Duration, Instant};
 use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, Sensing, TreeController};
@@ -10,22 +11,6 @@ use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, Sensing,
 /// The marker-aggregation reference design (examples/marker-aggregation.bt).
 const TREE: &str = "selector { sequence { black_floor(beta = 1.0) emit_signal(s = 1) } \
     sequence { receiving_signal(s = 1) meeting(s = 1, dmin = 10.0, alpha = 3.0) } exploration(tau = 50) }";
-
-/// Time this thread spent on a CPU (Linux `schedstat`): on a loaded machine wall time
-/// also counts the time other processes held the core.
-fn thread_cpu() -> Option<Duration> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
-    Some(Duration::from_nanos(ns))
-}
-
-/// The system's load average, as `/proc/loadavg` gives it (or "unknown").
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_else(|| "unknown".into())
-}
 
 /// A tree without communication (black_floor, stop, exploration): it reads ground and
 /// proximity, never messages or the neighbour count.
