@@ -13,7 +13,8 @@
 //!   state that lets a killed run resume;
 //! - [`progress::Progress`], the terminal progress bar;
 //! - [`session::DesignSession`], which ties the four together for `btc design`;
-//! - [`cedrata`], the Cedrata tree ⇄ irace parameter-vector encoding.
+//! - [`cedrata`], the Cedrata tree ⇄ irace parameter-vector encoding;
+//! - [`contract`], the tests every generational design method (GP, GE) instantiates.
 //!
 //! Architecture invariants:
 //! - Design methods see the world only through [`Evaluator`]. This crate knows nothing of
@@ -34,6 +35,7 @@ pub mod budget;
 pub mod cache;
 pub mod cedrata;
 pub mod checkpoint;
+pub mod contract;
 pub mod cpu_time;
 pub mod log;
 pub mod progress;

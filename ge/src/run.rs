@@ -778,17 +778,10 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use bt_eval::contract::distinct_modules;
     use bt_eval::FnEvaluator;
     use bt_grammar::LeafKind;
-    use std::collections::HashSet;
     use std::sync::atomic::{AtomicU64, Ordering};
-
-    /// Synthetic objective: distinct modules (at most 8), plus a little seed-dependent
-    /// noise so that seeds matter.
-    fn distinct_modules(t: &Tree, seed: u64) -> f64 {
-        let m: HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
-        m.len() as f64 + (seed % 7) as f64 * 0.01
-    }
 
     fn small(budget: u64) -> GeConfig {
         GeConfig {
@@ -799,71 +792,12 @@ mod tests {
         }
     }
 
-    #[test]
-    fn same_seed_same_log_other_seed_other_log() {
-        let ev = FnEvaluator(distinct_modules);
-        let a = run(&small(3000), &ev, 11, |_| Control::Continue).unwrap();
-        let b = run(&small(3000), &ev, 11, |_| Control::Continue).unwrap();
-        let c = run(&small(3000), &ev, 12, |_| Control::Continue).unwrap();
-        assert_eq!(a.log, b.log);
-        assert_eq!(a.best_text, b.best_text);
-        assert_ne!(a.log, c.log);
-    }
-
-    #[test]
-    fn same_best_tree_with_one_and_two_threads() {
-        // The evaluator runs the batch on a rayon pool; the run must not notice.
-        let ev = bt_eval::ParEvaluator(distinct_modules);
-        let on = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| run(&small(2000), &ev, 21, |_| Control::Continue).unwrap())
-        };
-        let (one, two) = (on(1), on(2));
-        assert_eq!(one.best_text, two.best_text);
-        assert_eq!(one.log, two.log);
-    }
-
-    #[test]
-    fn budget_is_never_exceeded_and_nearly_spent() {
-        for (budget, seeds) in [(60, 2), (1000, 3), (1237, 3), (777, 10)] {
-            let calls = AtomicU64::new(0);
-            let ev = FnEvaluator(|t: &Tree, s: u64| {
-                calls.fetch_add(1, Ordering::Relaxed);
-                distinct_modules(t, s)
-            });
-            let cfg = GeConfig {
-                seeds_per_evaluation: seeds,
-                ..small(budget)
-            };
-            let r = run(&cfg, &ev, 3, |_| Control::Continue).unwrap();
-            let used = calls.load(Ordering::Relaxed);
-            assert_eq!(used, r.runs_used, "runs are counted as they are requested");
-            assert!(used <= budget, "{used} > {budget}");
-            assert!(
-                budget - used < seeds as u64,
-                "budget {budget} left {}",
-                budget - used
-            );
-            let total: u64 = r.log.iter().map(|g| g.runs).sum();
-            assert_eq!(total, used);
-        }
-    }
-
-    #[test]
-    fn the_evaluators_own_budget_governs_and_cache_hits_are_free() {
-        let ev = bt_eval::CachedEvaluator::new(FnEvaluator(distinct_modules)).with_budget(2000);
-        let cfg = GeConfig {
-            seed_schedule: SeedSchedule::FreshPerGeneration,
-            ..small(2000)
-        };
-        let r = run(&cfg, &ev, 5, |_| Control::Continue).unwrap();
-        let st = ev.stats();
-        assert!(st.simulations_run <= 2000);
-        assert!(ev.remaining().unwrap() < 2);
-        assert!(r.runs_used >= st.simulations_run);
+    bt_eval::run_contract_tests! {
+        config: GeConfig,
+        state: GeRun,
+        checkpoint: GeCheckpoint,
+        budgets: [(60, 2), (1000, 3), (1237, 3), (777, 10)],
+        resume_after: 4,
     }
 
     #[test]
@@ -891,24 +825,6 @@ mod tests {
         assert!(r.best_fitness.floor() >= 7.0, "{}", r.best_fitness);
         assert!(bt_grammar::parse_and_check(&r.best_text).is_ok());
         let _ = LeafKind::Action;
-    }
-
-    #[test]
-    fn checkpoint_resumes_bit_for_bit() {
-        let ev = FnEvaluator(distinct_modules);
-        let cfg = small(2500);
-        let full = run(&cfg, &ev, 8, |_| Control::Continue).unwrap();
-        let mut r = GeRun::new(&cfg, 8).unwrap();
-        for _ in 0..4 {
-            r.step(&ev);
-        }
-        let json = serde_json::to_string(&r.checkpoint()).unwrap();
-        let ck: GeCheckpoint = serde_json::from_str(&json).unwrap();
-        let mut r2 = GeRun::resume(&ck).unwrap();
-        while r2.step(&ev).is_some() {}
-        let resumed = r2.result().unwrap();
-        assert_eq!(resumed.log, full.log);
-        assert_eq!(resumed.best_text, full.best_text);
     }
 
     #[test]
@@ -950,39 +866,6 @@ mod tests {
             late.invalid_reasons.codons_exhausted, late.invalid,
             "{late:?}"
         );
-        // an evaluator that answers NaN gives the worst fitness, no crash
-        let nan = FnEvaluator(|_: &Tree, _: u64| f64::NAN);
-        let r = run(&small(500), &nan, 4, |_| Control::Continue).unwrap();
-        assert_eq!(r.best_fitness, f64::NEG_INFINITY);
-    }
-
-    #[test]
-    fn the_hook_can_stop_the_run() {
-        let ev = FnEvaluator(distinct_modules);
-        let mut seen = 0;
-        let r = run(&small(1_000_000), &ev, 1, |g| {
-            seen += 1;
-            if g.generation == 3 {
-                Control::Stop
-            } else {
-                Control::Continue
-            }
-        })
-        .unwrap();
-        assert_eq!(seen, 4);
-        assert_eq!(r.generations, 3);
-    }
-
-    #[test]
-    fn a_checkpoint_without_population_ends_cleanly() {
-        let ev = FnEvaluator(distinct_modules);
-        let mut r = GeRun::new(&small(1000), 3).unwrap();
-        r.step(&ev);
-        let mut ck = r.checkpoint();
-        ck.population.clear();
-        let mut r = GeRun::resume(&ck).unwrap();
-        assert!(r.step(&ev).is_none());
-        assert!(r.is_finished());
     }
 
     #[test]

@@ -761,14 +761,9 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use bt_eval::contract::distinct_modules;
     use bt_eval::FnEvaluator;
     use std::sync::atomic::{AtomicU64, Ordering};
-
-    /// Synthetic objective: distinct modules (at most 8), plus seed noise.
-    fn distinct_modules(t: &Tree, seed: u64) -> f64 {
-        let m: std::collections::HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
-        m.len() as f64 + (seed % 7) as f64 * 0.01
-    }
 
     fn small(budget: u64) -> GpConfig {
         GpConfig {
@@ -778,66 +773,12 @@ mod tests {
         }
     }
 
-    #[test]
-    fn same_seed_same_log_other_seed_other_log() {
-        let ev = FnEvaluator(distinct_modules);
-        let a = run(&small(2000), &ev, 11, |_| Control::Continue).unwrap();
-        let b = run(&small(2000), &ev, 11, |_| Control::Continue).unwrap();
-        let c = run(&small(2000), &ev, 12, |_| Control::Continue).unwrap();
-        assert_eq!(a.log, b.log);
-        assert_eq!(a.best_text, b.best_text);
-        assert_ne!(a.log, c.log);
-    }
-
-    #[test]
-    fn same_best_tree_with_one_and_two_threads() {
-        // The evaluator runs the batch on a rayon pool; the run must not notice.
-        let ev = bt_eval::ParEvaluator(distinct_modules);
-        let on = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| run(&small(2000), &ev, 21, |_| Control::Continue).unwrap())
-        };
-        let (one, two) = (on(1), on(2));
-        assert_eq!(one.best_text, two.best_text);
-        assert_eq!(one.log, two.log);
-    }
-
-    #[test]
-    fn budget_is_never_exceeded_and_nearly_spent() {
-        for (budget, seeds) in [(50, 2), (1000, 3), (1237, 3), (777, 10), (20_000, 10)] {
-            let calls = AtomicU64::new(0);
-            let ev = FnEvaluator(|t: &Tree, s: u64| {
-                calls.fetch_add(1, Ordering::Relaxed);
-                distinct_modules(t, s)
-            });
-            let cfg = GpConfig {
-                seeds_per_evaluation: seeds,
-                ..small(budget)
-            };
-            let r = run(&cfg, &ev, 3, |_| Control::Continue).unwrap();
-            let used = calls.load(Ordering::Relaxed);
-            assert_eq!(used, r.runs_used);
-            assert!(used <= budget, "{used} > {budget}");
-            assert!(
-                budget - used < seeds as u64,
-                "budget {budget} left {}",
-                budget - used
-            );
-            let total: u64 = r.log.iter().map(|g| g.runs).sum();
-            assert_eq!(total, used);
-        }
-    }
-
-    #[test]
-    fn the_evaluators_own_budget_governs() {
-        let ev = bt_eval::CachedEvaluator::new(FnEvaluator(distinct_modules)).with_budget(1500);
-        let r = run(&small(1500), &ev, 5, |_| Control::Continue).unwrap();
-        assert!(ev.stats().simulations_run <= 1500);
-        assert!(ev.remaining().unwrap() < 2);
-        assert!(r.runs_used >= ev.stats().simulations_run);
+    bt_eval::run_contract_tests! {
+        config: GpConfig,
+        state: GpRun,
+        checkpoint: GpCheckpoint,
+        budgets: [(50, 2), (1000, 3), (1237, 3), (777, 10), (20_000, 10)],
+        resume_after: 7,
     }
 
     #[test]
@@ -868,24 +809,6 @@ mod tests {
     }
 
     #[test]
-    fn checkpoint_resumes_bit_for_bit() {
-        let ev = FnEvaluator(distinct_modules);
-        let cfg = small(2500);
-        let full = run(&cfg, &ev, 8, |_| Control::Continue).unwrap();
-        let mut r = GpRun::new(&cfg, 8).unwrap();
-        for _ in 0..7 {
-            r.step(&ev);
-        }
-        let json = serde_json::to_string(&r.checkpoint()).unwrap();
-        let ck: GpCheckpoint = serde_json::from_str(&json).unwrap();
-        let mut r2 = GpRun::resume(&ck).unwrap();
-        while r2.step(&ev).is_some() {}
-        let resumed = r2.result().unwrap();
-        assert_eq!(resumed.log, full.log);
-        assert_eq!(resumed.best_text, full.best_text);
-    }
-
-    #[test]
     fn unchanged_offspring_and_fixed_seeds_cost_nothing() {
         let calls = AtomicU64::new(0);
         let ev = FnEvaluator(|t: &Tree, s: u64| {
@@ -903,35 +826,6 @@ mod tests {
         assert!(paid < evaluated, "{paid} vs {evaluated}");
         assert!(r.log.iter().any(|g| g.unchanged > 0));
         assert_eq!(r.generations, 40);
-    }
-
-    #[test]
-    fn a_nan_evaluator_and_the_stop_hook_are_handled() {
-        let nan = FnEvaluator(|_: &Tree, _: u64| f64::NAN);
-        let r = run(&small(300), &nan, 4, |_| Control::Continue).unwrap();
-        assert_eq!(r.best_fitness, f64::NEG_INFINITY);
-        let ev = FnEvaluator(distinct_modules);
-        let r = run(&small(1_000_000), &ev, 1, |g| {
-            if g.generation == 3 {
-                Control::Stop
-            } else {
-                Control::Continue
-            }
-        })
-        .unwrap();
-        assert_eq!(r.generations, 3);
-    }
-
-    #[test]
-    fn a_checkpoint_without_population_ends_cleanly() {
-        let ev = FnEvaluator(distinct_modules);
-        let mut r = GpRun::new(&small(1000), 3).unwrap();
-        r.step(&ev);
-        let mut ck = r.checkpoint();
-        ck.population.clear();
-        let mut r = GpRun::resume(&ck).unwrap();
-        assert!(r.step(&ev).is_none());
-        assert!(r.is_finished());
     }
 
     #[test]

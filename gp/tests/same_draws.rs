@@ -3,6 +3,7 @@
 //! generation's log, the final population (texts and fitnesses) and the memo, so any change
 //! in an operator's draws, their order or their effect shows up here.
 
+use bt_eval::contract::distinct_modules;
 use bt_eval::FnEvaluator;
 use bt_gp::{GpConfig, GpRun, MutationRates, SeedSchedule};
 use bt_grammar::Tree;
@@ -25,11 +26,6 @@ fn digest(cfg: &GpConfig, seed: u64, fit: fn(&Tree, u64) -> f64) -> (u64, String
 
 fn text_length(t: &Tree, _: u64) -> f64 {
     bt_grammar::print_one_line(t).len() as f64
-}
-
-fn distinct_modules(t: &Tree, seed: u64) -> f64 {
-    let m: std::collections::HashSet<_> = t.leaves().iter().map(|l| l.module).collect();
-    m.len() as f64 + (seed % 7) as f64 * 0.01
 }
 
 #[test]
