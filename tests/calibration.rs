@@ -154,9 +154,16 @@ fn automode_profile_matches_argos() {
     assert!(failures.is_empty(), "disagreeing pairs: {failures:?}");
 }
 
-/// Runs every pair, prints the table, returns the pairs that disagree.
+/// Runs every pair on seeds 1..=30, prints the table, returns the pairs that disagree.
 pub fn calibration_table() -> Vec<String> {
-    let seeds: Vec<u64> = (1..=SEEDS).collect();
+    calibration_table_over(SEEDS)
+}
+
+/// The table with btc's side over seeds 1..=`n` (ARGoS's side stays its 30 seeds): more
+/// btc seeds separate a modelling difference from the luck of btc's first 30. The verdict
+/// applies the same criterion, with the Welch test on the two sample sizes.
+pub fn calibration_table_over(n: u64) -> Vec<String> {
+    let seeds: Vec<u64> = (1..=n).collect();
     let mut failures = Vec::new();
     println!(
         "{:<16} {:<19} {:>18} {:>18} {:>8} {:>7}  verdict",
@@ -177,7 +184,7 @@ pub fn calibration_table() -> Vec<String> {
                 .collect();
             let (bm, bsd) = mean_sd(&v);
             let tol = (0.1 * am.abs()).max(2000.0);
-            let p = welch_p(am, asd, SEEDS as f64, bm, bsd, SEEDS as f64);
+            let p = welch_p(am, asd, SEEDS as f64, bm, bsd, n as f64);
             let ok = (bm - am).abs() <= tol && p >= 0.05;
             println!(
                 "{:<16} {:<19} {:>9.1} ± {:>6.1} {:>9.1} ± {:>6.1} {:>+8.1} {:>7.4}  {}",
