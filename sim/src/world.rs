@@ -334,12 +334,25 @@ impl World {
         for step in 0..SUBSTEPS {
             // A plain comparison: the same as `f64::max` here (a NaN is ignored by both, and
             // a sum of squares is never −0), without its extra instructions.
+            // One pass over the robots finds the fastest, keeps the old poses and moves
+            // them (the candidates below, if rebuilt, are found at the old poses).
             let mut fastest: f64 = 0.0;
-            for b in pw.bodies() {
+            let bodies = pw.bodies();
+            let old = self.old_x.iter_mut().zip(self.old_y.iter_mut());
+            let poses = self
+                .x
+                .iter_mut()
+                .zip(self.y.iter_mut())
+                .zip(self.theta.iter_mut());
+            for ((b, (ox, oy)), ((x, y), theta)) in bodies.iter().zip(old).zip(poses) {
                 let v2 = b.vx * b.vx + b.vy * b.vy;
                 if v2 > fastest {
                     fastest = v2;
                 }
+                (*ox, *oy) = (*x, *y);
+                *x += b.vx * dt;
+                *y += b.vy * dt;
+                *theta += b.w * dt;
             }
             slack -= fastest.sqrt() * dt + SKIN;
             if slack < 0.0 {
@@ -348,18 +361,11 @@ impl World {
                 let r =
                     2.0 * ROBOT_RADIUS + margin + 2.5 * v * dt * (SUBSTEPS - step) as f64 + 1e-6;
                 pairs.clear();
-                self.grid.build(&self.x, &self.y);
+                self.grid.build(&self.old_x, &self.old_y);
                 self.grid
-                    .for_each_pair(&self.x, &self.y, r, |i, j, _| pairs.push((i, j)));
+                    .for_each_pair(&self.old_x, &self.old_y, r, |i, j, _| pairs.push((i, j)));
                 slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
                 same_pairs = false;
-            }
-            self.old_x.copy_from_slice(&self.x);
-            self.old_y.copy_from_slice(&self.y);
-            for (i, b) in pw.bodies().iter().enumerate() {
-                self.x[i] += b.vx * dt;
-                self.y[i] += b.vy * dt;
-                self.theta[i] += b.w * dt;
             }
             let (cr, rr) = (
                 contact_reach(margin),
@@ -425,14 +431,16 @@ impl World {
         reach: f64,
         rim: f64,
     ) -> bool {
-        let n = self.len();
         let min_d = 2.0 * ROBOT_RADIUS;
         let ca = self.arena.centre_apothem;
+        // Slices, not the fields: a store through a field's buffer would make the compiler
+        // reload the other fields' headers.
+        let (xs, ys) = (&mut self.x[..], &mut self.y[..]);
         let mut any = false;
         for (p, &(i, j)) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
-            let dx = self.x[j] - self.x[i];
-            let dy = self.y[j] - self.y[i];
+            let dx = xs[j] - xs[i];
+            let dy = ys[j] - ys[i];
             let d2 = dx * dx + dy * dy;
             if COLLECT {
                 // Beyond reach is beyond contact too (reach > 2r): one test for most pairs.
@@ -452,14 +460,13 @@ impl World {
                 (1.0, 0.0)
             };
             let half = 0.5 * (min_d + SKIN - d);
-            self.x[i] -= nx * half;
-            self.y[i] -= ny * half;
-            self.x[j] += nx * half;
-            self.y[j] += ny * half;
+            xs[i] -= nx * half;
+            ys[i] -= ny * half;
+            xs[j] += nx * half;
+            ys[j] += ny * half;
         }
-        for i in 0..n {
-            let (x, y) = (self.x[i], self.y[i]);
-            let r2 = x * x + y * y;
+        for (i, (px, py)) in xs.iter_mut().zip(ys.iter_mut()).enumerate() {
+            let r2 = *px * *px + *py * *py;
             if COLLECT && !(r2 <= rim * rim) {
                 cand.rim.push(i as u32);
             }
@@ -467,13 +474,13 @@ impl World {
                 continue;
             }
             for &(nx, ny) in WALL_NORMALS.iter() {
-                let s = self.x[i] * nx + self.y[i] * ny - ca;
+                let s = *px * nx + *py * ny - ca;
                 if s <= 0.0 {
                     continue;
                 }
                 any = true;
-                self.x[i] -= (s + SKIN) * nx;
-                self.y[i] -= (s + SKIN) * ny;
+                *px -= (s + SKIN) * nx;
+                *py -= (s + SKIN) * ny;
             }
         }
         any
