@@ -173,6 +173,12 @@ pub(crate) struct Physics {
     active: Vec<u32>,
     /// Contact candidates found by the projection ([`crate::World`]'s `project`).
     pub(crate) cand: Candidates,
+    /// Per robot, whether it sleeps through this tick ([`Physics::doze`]).
+    pub(crate) asleep: Vec<bool>,
+    /// Scratch of [`Physics::doze`]: union–find parents, and per root whether its group
+    /// may sleep.
+    root: Vec<u32>,
+    calm: Vec<bool>,
 }
 
 /// Contact candidates, as found by the first projection pass of a sub-step: the pairs
@@ -235,6 +241,82 @@ impl Physics {
             (d.tx, d.ty, d.tw) = targets[i];
             d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
         }
+    }
+
+    /// Mark the robots that sleep through this tick ([`Physics::asleep`]): the groups,
+    /// connected by `pairs`, in which every robot is at rest with its wheels stopped and
+    /// zero joint impulses, within the `rim` radius, no pair of them overlaps and every
+    /// contact they had at the end of the last tick has zero impulses. Such a group is a
+    /// fixed point of a sub-step: the move adds +0, the projection finds nothing to fix,
+    /// and no constraint links it to another robot; its joints and contacts only ever add
+    /// ±0 to its bodies, so leaving its pairs out of the projection and the solve changes
+    /// no bit until `pairs` is rebuilt.
+    ///
+    /// Zero, not +0: a body's velocity is never −0 (it starts at +0 and only ever has
+    /// values added or subtracted, and in round-to-nearest x ± y is −0 only if x is), so
+    /// adding ±0 leaves it unchanged, and an impulse's zero sign reaches nothing else (a
+    /// nonzero change overwrites it, and the normal impulse is clamped to +0). Dropping a
+    /// sleeping contact, which would keep a zero impulse of either sign, is then exact as
+    /// well. True when any pair is asleep. (The tests are negated so that a NaN wakes.)
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    pub(crate) fn doze(&mut self, x: &[f64], y: &[f64], pairs: &[(u32, u32)], rim: f64) -> bool {
+        let n = x.len();
+        fn find(root: &mut [u32], mut i: u32) -> u32 {
+            while root[i as usize] != i {
+                let up = root[root[i as usize] as usize];
+                root[i as usize] = up;
+                i = up;
+            }
+            i
+        }
+        // First the robots alone (most ticks of a moving swarm end here).
+        self.asleep.clear();
+        for i in 0..n {
+            let (b, d) = (&self.bodies[i], &self.drive[i]);
+            let still = d.idle
+                && d.px == 0.0
+                && d.py == 0.0
+                && d.gear == 0.0
+                && b.vx == 0.0
+                && b.vy == 0.0
+                && b.w == 0.0;
+            self.asleep
+                .push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
+        }
+        if !self.asleep.iter().any(|&a| a) {
+            return false;
+        }
+        let root = &mut self.root;
+        root.clear();
+        root.extend(0..n as u32);
+        for &(i, j) in pairs {
+            let (a, b) = (find(root, i), find(root, j));
+            root[a as usize] = b;
+        }
+        self.calm.clear();
+        self.calm.resize(n, true);
+        for i in 0..n {
+            if !self.asleep[i] {
+                self.calm[find(root, i as u32) as usize] = false;
+            }
+        }
+        let min_d = 2.0 * ROBOT_RADIUS;
+        for &(i, j) in pairs {
+            let (dx, dy) = (x[j as usize] - x[i as usize], y[j as usize] - y[i as usize]);
+            if !(dx * dx + dy * dy >= min_d * min_d) {
+                self.calm[find(root, i) as usize] = false;
+            }
+        }
+        for c in &self.contacts {
+            if !(c.jn == 0.0 && c.jt == 0.0) {
+                self.calm[find(root, c.a) as usize] = false;
+            }
+        }
+        for i in 0..n as u32 {
+            let r = find(root, i) as usize;
+            self.asleep[i as usize] = self.calm[r];
+        }
+        pairs.iter().any(|&(i, _)| self.asleep[i as usize])
     }
 
     /// Give the robots' velocities back at the end of a tick.
@@ -688,6 +770,55 @@ mod tests {
             [0; 3],
             "the ground never moves"
         );
+    }
+
+    #[test]
+    fn only_groups_wholly_at_rest_fall_asleep() {
+        let (dt, margin) = (TICK / SUBSTEPS as f64, 0.005);
+        let rim = rim_radius(CENTRE_APOTHEM, margin);
+        // Robots 0 and 1 stand 0.5 mm apart, 2 drives far away, 3 stands alone.
+        let x = [0.0, 0.0705, 0.5, -0.5];
+        let y = [0.0; 4];
+        let idle = (0.0, -0.0, 0.0);
+        let targets = [idle, idle, (0.1, 0.0, 0.0), idle];
+        let mut p = Physics::new(4);
+        p.load(&[0.0; 4], &[0.0; 4], &targets);
+        assert!(p.doze(&x, &y, &[(0, 1)], rim));
+        assert_eq!(p.asleep, [true, true, false, true]);
+        // A contact left with a zero impulse of either sign keeps them asleep; one with
+        // an impulse, a pair with the driving robot or an overlap wakes the group.
+        p.find_contacts(&x, &y, &[(0, 1)], CENTRE_APOTHEM, dt, margin);
+        assert_eq!(p.contacts.len(), 1);
+        p.contacts[0].jt = -0.0;
+        assert!(p.doze(&x, &y, &[(0, 1)], rim));
+        p.contacts[0].jn = 1e-9;
+        assert!(!p.doze(&x, &y, &[(0, 1)], rim));
+        assert_eq!(p.asleep, [false, false, false, true]);
+        p.contacts.clear();
+        assert!(!p.doze(&x, &y, &[(0, 1), (1, 2)], rim));
+        assert!(!p.doze(&[0.0, 0.0695, 0.5, -0.5], &y, &[(0, 1)], rim));
+        // Nor does a group at the wall sleep.
+        let at_wall = [CENTRE_APOTHEM - 0.0705, CENTRE_APOTHEM, 0.5, -0.5];
+        assert!(!p.doze(&at_wall, &y, &[(0, 1)], rim));
+    }
+
+    #[test]
+    fn a_sleeping_group_stays_put_while_another_robot_drives() {
+        // Two robots touching stand still while a third drives past; the standing pair
+        // keeps every bit of its poses, and a robot that drives into it wakes it up.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0), (-0.4, 0.3, 0.0)]);
+        for _ in 0..20 {
+            tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
+        }
+        assert_eq!((w.x[0], w.y[0], w.x[1], w.y[1]), (0.0, 0.0, 0.0705, 0.0));
+        assert!(w.x[2] > -0.2);
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0), (-0.2, 0.0, 0.0)]);
+        for _ in 0..30 {
+            tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
+            assert!(w.valid());
+        }
+        // The impact moves both (their joints, 3 N together, then hold the 1.5 N push).
+        assert!(w.x[0] > 1e-3 && w.x[1] > 0.0705 + 5e-4, "pushed: {:?}", w.x);
     }
 
     #[test]

@@ -166,6 +166,8 @@ pub struct World {
     rays_of: Vec<f64>,
     old_x: Vec<f64>,
     old_y: Vec<f64>,
+    /// This tick's pairs without those of the robots asleep ([`Physics::doze`]).
+    awake_pairs: Vec<(u32, u32)>,
     /// This tick's target velocity (world frame) and turning rate per robot.
     targets: Vec<(f64, f64, f64)>,
     /// Angular velocities, joint and contact impulses of the contact solver.
@@ -219,6 +221,7 @@ impl World {
             rays_of: vec![f64::NAN; n],
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
+            awake_pairs: Vec::new(),
             targets: vec![(0.0, 0.0, 0.0); n],
             phys: Physics::new(n),
             bad: vec![false; n],
@@ -295,7 +298,8 @@ impl World {
     /// solve, any residual overlap is projected away (btc's invariant), then the
     /// velocities are solved for the joints and contacts at the new poses
     /// ([`crate::physics`]). A sub-step that cannot be made valid is undone for the robots
-    /// involved, so no overlap is ever observable.
+    /// involved, so no overlap is ever observable. Groups of robots wholly at rest sleep
+    /// through the tick (`Physics::doze`): their pairs are left out, which changes no bit.
     pub fn integrate_and_collide(&mut self) {
         let n = self.len();
         let dt = TICK / SUBSTEPS as f64;
@@ -328,6 +332,14 @@ impl World {
         let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
         let mut pw = std::mem::take(&mut self.phys);
         pw.load(&self.vx, &self.vy, &targets);
+        // The groups at rest sleep through the tick: only the other pairs are looked at.
+        let mut awake = std::mem::take(&mut self.awake_pairs);
+        awake.clear();
+        let rim = rim_radius(self.arena.centre_apothem, margin);
+        let mut dozing = pw.doze(&self.x, &self.y, &pairs, rim);
+        if dozing {
+            awake.extend(pairs.iter().filter(|&&(i, _)| !pw.asleep[i as usize]));
+        }
         // The pair list of the previous sub-step's solve is `pairs` again unless it was
         // rebuilt above or below (the solver then matches its warm start by slot).
         let mut same_pairs = false;
@@ -366,18 +378,21 @@ impl World {
                     .for_each_pair(&self.old_x, &self.old_y, r, |i, j, _| pairs.push((i, j)));
                 slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
                 same_pairs = false;
+                // The new pairs may link a sleeping group to the others: all wake up.
+                dozing = false;
             }
+            let live = if dozing { &awake } else { &pairs };
             let (cr, rr) = (
                 contact_reach(margin),
                 rim_radius(self.arena.centre_apothem, margin),
             );
-            if !self.project(&pairs, &mut pw.cand, cr, rr) {
-                self.enforce_invariants(&pairs);
+            if !self.project(live, &mut pw.cand, cr, rr) {
+                self.enforce_invariants(live);
             }
             pw.solve(
                 &self.x,
                 &self.y,
-                &pairs,
+                live,
                 same_pairs,
                 self.arena.centre_apothem,
                 dt,
@@ -388,6 +403,7 @@ impl World {
         pw.store(&mut self.vx, &mut self.vy);
         self.phys = pw;
         self.near_pairs = pairs;
+        self.awake_pairs = awake;
         self.targets = targets;
     }
 
