@@ -175,10 +175,6 @@ pub(crate) struct Physics {
     pub(crate) cand: Candidates,
     /// Per robot, whether it sleeps through this tick ([`Physics::doze`]).
     pub(crate) asleep: Vec<bool>,
-    /// Scratch of [`Physics::doze`]: union–find parents, and per root whether its group
-    /// may sleep.
-    root: Vec<u32>,
-    calm: Vec<bool>,
 }
 
 /// Contact candidates, as found by the first projection pass of a sub-step: the pairs
@@ -261,16 +257,9 @@ impl Physics {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub(crate) fn doze(&mut self, x: &[f64], y: &[f64], pairs: &[(u32, u32)], rim: f64) -> bool {
         let n = x.len();
-        fn find(root: &mut [u32], mut i: u32) -> u32 {
-            while root[i as usize] != i {
-                let up = root[root[i as usize] as usize];
-                root[i as usize] = up;
-                i = up;
-            }
-            i
-        }
         // First the robots alone (most ticks of a moving swarm end here).
-        self.asleep.clear();
+        let asleep = &mut self.asleep;
+        asleep.clear();
         for i in 0..n {
             let (b, d) = (&self.bodies[i], &self.drive[i]);
             let still = d.idle
@@ -280,43 +269,41 @@ impl Physics {
                 && b.vx == 0.0
                 && b.vy == 0.0
                 && b.w == 0.0;
-            self.asleep
-                .push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
+            asleep.push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
         }
-        if !self.asleep.iter().any(|&a| a) {
+        if !asleep.iter().any(|&a| a) {
             return false;
         }
-        let root = &mut self.root;
-        root.clear();
-        root.extend(0..n as u32);
-        for &(i, j) in pairs {
-            let (a, b) = (find(root, i), find(root, j));
-            root[a as usize] = b;
-        }
-        self.calm.clear();
-        self.calm.resize(n, true);
-        for i in 0..n {
-            if !self.asleep[i] {
-                self.calm[find(root, i as u32) as usize] = false;
+        for c in &self.contacts {
+            if !(c.jn == 0.0 && c.jt == 0.0) {
+                asleep[c.a as usize] = false;
+                if let Some(b) = asleep.get_mut(c.b as usize) {
+                    *b = false;
+                }
             }
         }
         let min_d = 2.0 * ROBOT_RADIUS;
         for &(i, j) in pairs {
-            let (dx, dy) = (x[j as usize] - x[i as usize], y[j as usize] - y[i as usize]);
+            let (i, j) = (i as usize, j as usize);
+            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
             if !(dx * dx + dy * dy >= min_d * min_d) {
-                self.calm[find(root, i) as usize] = false;
+                (asleep[i], asleep[j]) = (false, false);
             }
         }
-        for c in &self.contacts {
-            if !(c.jn == 0.0 && c.jt == 0.0) {
-                self.calm[find(root, c.a) as usize] = false;
+        // A robot awake wakes its pair partners, until no pair links an awake robot to a
+        // sleeping one: what sleeps then are the groups wholly at rest.
+        let mut woke = true;
+        while woke {
+            woke = false;
+            for &(i, j) in pairs {
+                let (i, j) = (i as usize, j as usize);
+                if asleep[i] != asleep[j] {
+                    (asleep[i], asleep[j]) = (false, false);
+                    woke = true;
+                }
             }
         }
-        for i in 0..n as u32 {
-            let r = find(root, i) as usize;
-            self.asleep[i as usize] = self.calm[r];
-        }
-        pairs.iter().any(|&(i, _)| self.asleep[i as usize])
+        pairs.iter().any(|&(i, _)| asleep[i as usize])
     }
 
     /// Give the robots' velocities back at the end of a tick.
