@@ -337,8 +337,8 @@ impl Physics {
         let tmax = MAX_TORQUE * dt;
         if self.contacts.is_empty() {
             // Every robot alone; nothing to warm-start next time.
-            for i in 0..n {
-                self.drive[i].alone(&mut self.bodies[i], jmax, tmax);
+            for (b, d) in self.bodies[..n].iter_mut().zip(self.drive.iter_mut()) {
+                d.alone(b, jmax, tmax);
             }
             return;
         }
@@ -356,8 +356,8 @@ impl Physics {
         self.warm_start(same_pairs);
         self.active.clear();
         let mut resting = false;
-        for i in 0..n {
-            let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
+        let robots = self.bodies[..n].iter_mut().zip(self.drive.iter_mut());
+        for (i, (b, d)) in robots.enumerate() {
             if b.version == 1 {
                 b.vx += d.px / MASS;
                 b.vy += d.py / MASS;
