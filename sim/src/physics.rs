@@ -231,10 +231,10 @@ impl Physics {
     /// Take the robots' velocities at the start of a tick (the world's are the truth
     /// between ticks) and the tick's targets `(vx, vy, ω)` of their control bodies.
     pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64], targets: &[(f64, f64, f64)]) {
-        for (i, b) in self.bodies[..vx.len()].iter_mut().enumerate() {
-            (b.vx, b.vy) = (vx[i], vy[i]);
-            let d = &mut self.drive[i];
-            (d.tx, d.ty, d.tw) = targets[i];
+        let robots = self.bodies.iter_mut().zip(self.drive.iter_mut());
+        for ((b, d), ((&vx, &vy), &t)) in robots.zip(vx.iter().zip(vy).zip(targets)) {
+            (b.vx, b.vy) = (vx, vy);
+            (d.tx, d.ty, d.tw) = t;
             d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
         }
     }
@@ -308,8 +308,8 @@ impl Physics {
 
     /// Give the robots' velocities back at the end of a tick.
     pub(crate) fn store(&self, vx: &mut [f64], vy: &mut [f64]) {
-        for (i, b) in self.bodies[..vx.len()].iter().enumerate() {
-            (vx[i], vy[i]) = (b.vx, b.vy);
+        for (b, (vx, vy)) in self.bodies.iter().zip(vx.iter_mut().zip(vy)) {
+            (*vx, *vy) = (b.vx, b.vy);
         }
     }
 
