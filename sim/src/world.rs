@@ -413,7 +413,9 @@ impl World {
     /// than `reach`, robots beyond the `rim` radius), which are valid for the solve only
     /// if that pass moved nothing: the pairs are then scanned once per sub-step, not twice.
     /// It collects only if the previous sub-step's first pass moved nothing either (in a
-    /// jam most do move something, and collecting would then be wasted).
+    /// jam most do move something, and collecting would then be wasted). The later passes
+    /// always collect: they follow a pass that moved something, and the one that moves
+    /// nothing, if any, ends the projection with candidates found at the final poses.
     fn project(
         &mut self,
         pairs: &[(u32, u32)],
@@ -431,8 +433,18 @@ impl World {
         };
         cand.valid = collect && clean;
         cand.collect = clean;
-        clean
-            || (1..CONTACT_PASSES).any(|_| !self.projection_pass::<false>(pairs, cand, reach, rim))
+        if clean {
+            return true;
+        }
+        for _ in 1..CONTACT_PASSES {
+            cand.pairs.clear();
+            cand.rim.clear();
+            if !self.projection_pass::<true>(pairs, cand, reach, rim) {
+                cand.valid = true;
+                return true;
+            }
+        }
+        false
     }
 
     /// One Gauss–Seidel projection pass; true when it moved a robot. `COLLECT`: also push
