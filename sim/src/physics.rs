@@ -175,6 +175,8 @@ pub(crate) struct Physics {
     pub(crate) cand: Candidates,
     /// Per robot, whether it sleeps through this tick ([`Physics::doze`]).
     pub(crate) asleep: Vec<bool>,
+    /// Scratch of [`Physics::doze`]: the pairs of two robots that may sleep.
+    drowsy: Vec<(u32, u32)>,
 }
 
 /// Contact candidates, as found by the first projection pass of a sub-step: the pairs
@@ -282,20 +284,25 @@ impl Physics {
                 }
             }
         }
+        // A robot awake wakes its pair partners, until no pair links an awake robot to a
+        // sleeping one: what sleeps then are the groups wholly at rest. The pairs of two
+        // robots awake need no second look.
         let min_d = 2.0 * ROBOT_RADIUS;
+        let drowsy = &mut self.drowsy;
+        drowsy.clear();
         for &(i, j) in pairs {
-            let (i, j) = (i as usize, j as usize);
-            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-            if !(dx * dx + dy * dy >= min_d * min_d) {
-                (asleep[i], asleep[j]) = (false, false);
+            let (a, b) = (i as usize, j as usize);
+            let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
+            if !(dx * dx + dy * dy >= min_d * min_d) || asleep[a] != asleep[b] {
+                (asleep[a], asleep[b]) = (false, false);
+            } else if asleep[a] {
+                drowsy.push((i, j));
             }
         }
-        // A robot awake wakes its pair partners, until no pair links an awake robot to a
-        // sleeping one: what sleeps then are the groups wholly at rest.
         let mut woke = true;
         while woke {
             woke = false;
-            for &(i, j) in pairs {
+            for &(i, j) in drowsy.iter() {
                 let (i, j) = (i as usize, j as usize);
                 if asleep[i] != asleep[j] {
                     (asleep[i], asleep[j]) = (false, false);
