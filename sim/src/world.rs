@@ -344,10 +344,10 @@ impl World {
         // rebuilt above or below (the solver then matches its warm start by slot).
         let mut same_pairs = false;
         for step in 0..SUBSTEPS {
-            // A plain comparison: the same as `f64::max` here (a NaN is ignored by both, and
-            // a sum of squares is never −0), without its extra instructions.
             // One pass over the robots finds the fastest, keeps the old poses and moves
-            // them (the candidates below, if rebuilt, are found at the old poses).
+            // them (the candidates below, if rebuilt, are found at the old poses). The
+            // fastest by a plain comparison: the same as `f64::max` here (a NaN is ignored
+            // by both, and a sum of squares is never −0), without its extra instructions.
             let mut fastest: f64 = 0.0;
             let bodies = pw.bodies();
             let old = self.old_x.iter_mut().zip(self.old_y.iter_mut());
