@@ -350,7 +350,9 @@ impl World {
             // by both, and a sum of squares is never −0), without its extra instructions.
             let mut fastest: f64 = 0.0;
             let bodies = pw.bodies();
-            let old = self.old_x.iter_mut().zip(self.old_y.iter_mut());
+            std::mem::swap(&mut self.x, &mut self.old_x);
+            std::mem::swap(&mut self.y, &mut self.old_y);
+            let old = self.old_x.iter().zip(self.old_y.iter());
             let poses = self
                 .x
                 .iter_mut()
@@ -361,9 +363,8 @@ impl World {
                 if v2 > fastest {
                     fastest = v2;
                 }
-                (*ox, *oy) = (*x, *y);
-                *x += b.vx * dt;
-                *y += b.vy * dt;
+                *x = *ox + b.vx * dt;
+                *y = *oy + b.vy * dt;
                 *theta += b.w * dt;
             }
             slack -= fastest.sqrt() * dt + SKIN;
