@@ -173,6 +173,10 @@ pub(crate) struct Physics {
     active: Vec<u32>,
     /// Contact candidates found by the projection ([`crate::World`]'s `project`).
     pub(crate) cand: Candidates,
+    /// Per robot, whether it sleeps through this tick ([`Physics::doze`]).
+    pub(crate) asleep: Vec<bool>,
+    /// Scratch of [`Physics::doze`]: the pairs of two robots that may sleep.
+    drowsy: Vec<(u32, u32)>,
 }
 
 /// Contact candidates, as found by the first projection pass of a sub-step: the pairs
@@ -229,18 +233,90 @@ impl Physics {
     /// Take the robots' velocities at the start of a tick (the world's are the truth
     /// between ticks) and the tick's targets `(vx, vy, ω)` of their control bodies.
     pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64], targets: &[(f64, f64, f64)]) {
-        for (i, b) in self.bodies[..vx.len()].iter_mut().enumerate() {
-            (b.vx, b.vy) = (vx[i], vy[i]);
-            let d = &mut self.drive[i];
-            (d.tx, d.ty, d.tw) = targets[i];
+        let robots = self.bodies.iter_mut().zip(self.drive.iter_mut());
+        for ((b, d), ((&vx, &vy), &t)) in robots.zip(vx.iter().zip(vy).zip(targets)) {
+            (b.vx, b.vy) = (vx, vy);
+            (d.tx, d.ty, d.tw) = t;
             d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
         }
     }
 
+    /// Mark the robots that sleep through this tick ([`Physics::asleep`]): the groups,
+    /// connected by `pairs`, in which every robot is at rest with its wheels stopped and
+    /// zero joint impulses, within the `rim` radius, no pair of them overlaps and every
+    /// contact they had at the end of the last tick has zero impulses. Such a group is a
+    /// fixed point of a sub-step: the move adds +0, the projection finds nothing to fix,
+    /// and no constraint links it to another robot; its joints and contacts only ever add
+    /// ±0 to its bodies, so leaving its pairs out of the projection and the solve changes
+    /// no bit until `pairs` is rebuilt.
+    ///
+    /// Zero, not +0: a body's velocity is never −0 (it starts at +0 and only ever has
+    /// values added or subtracted, and in round-to-nearest x ± y is −0 only if x is), so
+    /// adding ±0 leaves it unchanged, and an impulse's zero sign reaches nothing else (a
+    /// nonzero change overwrites it, and the normal impulse is clamped to +0). Dropping a
+    /// sleeping contact, which would keep a zero impulse of either sign, is then exact as
+    /// well. True when any pair is asleep. (The tests are negated so that a NaN wakes.)
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    pub(crate) fn doze(&mut self, x: &[f64], y: &[f64], pairs: &[(u32, u32)], rim: f64) -> bool {
+        let n = x.len();
+        // First the robots alone (most ticks of a moving swarm end here).
+        let asleep = &mut self.asleep;
+        asleep.clear();
+        for i in 0..n {
+            let (b, d) = (&self.bodies[i], &self.drive[i]);
+            let still = d.idle
+                && d.px == 0.0
+                && d.py == 0.0
+                && d.gear == 0.0
+                && b.vx == 0.0
+                && b.vy == 0.0
+                && b.w == 0.0;
+            asleep.push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
+        }
+        if !asleep.iter().any(|&a| a) {
+            return false;
+        }
+        for c in &self.contacts {
+            if !(c.jn == 0.0 && c.jt == 0.0) {
+                asleep[c.a as usize] = false;
+                if let Some(b) = asleep.get_mut(c.b as usize) {
+                    *b = false;
+                }
+            }
+        }
+        // A robot awake wakes its pair partners, until no pair links an awake robot to a
+        // sleeping one: what sleeps then are the groups wholly at rest. The pairs of two
+        // robots awake need no second look.
+        let min_d = 2.0 * ROBOT_RADIUS;
+        let drowsy = &mut self.drowsy;
+        drowsy.clear();
+        for &(i, j) in pairs {
+            let (a, b) = (i as usize, j as usize);
+            let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
+            if !(dx * dx + dy * dy >= min_d * min_d) || asleep[a] != asleep[b] {
+                (asleep[a], asleep[b]) = (false, false);
+            } else if asleep[a] {
+                drowsy.push((i, j));
+            }
+        }
+        let mut woke = true;
+        while woke {
+            woke = false;
+            for &(i, j) in drowsy.iter() {
+                let (i, j) = (i as usize, j as usize);
+                if asleep[i] != asleep[j] {
+                    (asleep[i], asleep[j]) = (false, false);
+                    woke = true;
+                }
+            }
+        }
+        pairs.iter().any(|&(i, _)| asleep[i as usize])
+    }
+
     /// Give the robots' velocities back at the end of a tick.
     pub(crate) fn store(&self, vx: &mut [f64], vy: &mut [f64]) {
-        for (i, b) in self.bodies[..vx.len()].iter().enumerate() {
-            (vx[i], vy[i]) = (b.vx, b.vy);
+        for (b, (vx, vy)) in self.bodies.iter().zip(vx.iter_mut().zip(vy)) {
+            (*vx, *vy) = (b.vx, b.vy);
         }
     }
 
@@ -268,8 +344,8 @@ impl Physics {
         let tmax = MAX_TORQUE * dt;
         if self.contacts.is_empty() {
             // Every robot alone; nothing to warm-start next time.
-            for i in 0..n {
-                self.drive[i].alone(&mut self.bodies[i], jmax, tmax);
+            for (b, d) in self.bodies[..n].iter_mut().zip(self.drive.iter_mut()) {
+                d.alone(b, jmax, tmax);
             }
             return;
         }
@@ -287,8 +363,8 @@ impl Physics {
         self.warm_start(same_pairs);
         self.active.clear();
         let mut resting = false;
-        for i in 0..n {
-            let (b, d) = (&mut self.bodies[i], &mut self.drive[i]);
+        let robots = self.bodies[..n].iter_mut().zip(self.drive.iter_mut());
+        for (i, (b, d)) in robots.enumerate() {
             if b.version == 1 {
                 b.vx += d.px / MASS;
                 b.vy += d.py / MASS;
@@ -688,6 +764,55 @@ mod tests {
             [0; 3],
             "the ground never moves"
         );
+    }
+
+    #[test]
+    fn only_groups_wholly_at_rest_fall_asleep() {
+        let (dt, margin) = (TICK / SUBSTEPS as f64, 0.005);
+        let rim = rim_radius(CENTRE_APOTHEM, margin);
+        // Robots 0 and 1 stand 0.5 mm apart, 2 drives far away, 3 stands alone.
+        let x = [0.0, 0.0705, 0.5, -0.5];
+        let y = [0.0; 4];
+        let idle = (0.0, -0.0, 0.0);
+        let targets = [idle, idle, (0.1, 0.0, 0.0), idle];
+        let mut p = Physics::new(4);
+        p.load(&[0.0; 4], &[0.0; 4], &targets);
+        assert!(p.doze(&x, &y, &[(0, 1)], rim));
+        assert_eq!(p.asleep, [true, true, false, true]);
+        // A contact left with a zero impulse of either sign keeps them asleep; one with
+        // an impulse, a pair with the driving robot or an overlap wakes the group.
+        p.find_contacts(&x, &y, &[(0, 1)], CENTRE_APOTHEM, dt, margin);
+        assert_eq!(p.contacts.len(), 1);
+        p.contacts[0].jt = -0.0;
+        assert!(p.doze(&x, &y, &[(0, 1)], rim));
+        p.contacts[0].jn = 1e-9;
+        assert!(!p.doze(&x, &y, &[(0, 1)], rim));
+        assert_eq!(p.asleep, [false, false, false, true]);
+        p.contacts.clear();
+        assert!(!p.doze(&x, &y, &[(0, 1), (1, 2)], rim));
+        assert!(!p.doze(&[0.0, 0.0695, 0.5, -0.5], &y, &[(0, 1)], rim));
+        // Nor does a group at the wall sleep.
+        let at_wall = [CENTRE_APOTHEM - 0.0705, CENTRE_APOTHEM, 0.5, -0.5];
+        assert!(!p.doze(&at_wall, &y, &[(0, 1)], rim));
+    }
+
+    #[test]
+    fn a_sleeping_group_stays_put_while_another_robot_drives() {
+        // Two robots touching stand still while a third drives past; the standing pair
+        // keeps every bit of its poses, and a robot that drives into it wakes it up.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0), (-0.4, 0.3, 0.0)]);
+        for _ in 0..20 {
+            tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
+        }
+        assert_eq!((w.x[0], w.y[0], w.x[1], w.y[1]), (0.0, 0.0, 0.0705, 0.0));
+        assert!(w.x[2] > -0.2);
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0), (-0.2, 0.0, 0.0)]);
+        for _ in 0..30 {
+            tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
+            assert!(w.valid());
+        }
+        // The impact moves both (their joints, 3 N together, then hold the 1.5 N push).
+        assert!(w.x[0] > 1e-3 && w.x[1] > 0.0705 + 5e-4, "pushed: {:?}", w.x);
     }
 
     #[test]

@@ -166,6 +166,8 @@ pub struct World {
     rays_of: Vec<f64>,
     old_x: Vec<f64>,
     old_y: Vec<f64>,
+    /// This tick's pairs without those of the robots asleep ([`Physics::doze`]).
+    awake_pairs: Vec<(u32, u32)>,
     /// This tick's target velocity (world frame) and turning rate per robot.
     targets: Vec<(f64, f64, f64)>,
     /// Angular velocities, joint and contact impulses of the contact solver.
@@ -219,6 +221,7 @@ impl World {
             rays_of: vec![f64::NAN; n],
             old_x: vec![0.0; n],
             old_y: vec![0.0; n],
+            awake_pairs: Vec::new(),
             targets: vec![(0.0, 0.0, 0.0); n],
             phys: Physics::new(n),
             bad: vec![false; n],
@@ -295,7 +298,8 @@ impl World {
     /// solve, any residual overlap is projected away (btc's invariant), then the
     /// velocities are solved for the joints and contacts at the new poses
     /// ([`crate::physics`]). A sub-step that cannot be made valid is undone for the robots
-    /// involved, so no overlap is ever observable.
+    /// involved, so no overlap is ever observable. Groups of robots wholly at rest sleep
+    /// through the tick (`Physics::doze`): their pairs are left out, which changes no bit.
     pub fn integrate_and_collide(&mut self) {
         let n = self.len();
         let dt = TICK / SUBSTEPS as f64;
@@ -328,18 +332,40 @@ impl World {
         let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
         let mut pw = std::mem::take(&mut self.phys);
         pw.load(&self.vx, &self.vy, &targets);
+        // The groups at rest sleep through the tick: only the other pairs are looked at.
+        let mut awake = std::mem::take(&mut self.awake_pairs);
+        awake.clear();
+        let rim = rim_radius(self.arena.centre_apothem, margin);
+        let mut dozing = pw.doze(&self.x, &self.y, &pairs, rim);
+        if dozing {
+            awake.extend(pairs.iter().filter(|&&(i, _)| !pw.asleep[i as usize]));
+        }
         // The pair list of the previous sub-step's solve is `pairs` again unless it was
         // rebuilt above or below (the solver then matches its warm start by slot).
         let mut same_pairs = false;
         for step in 0..SUBSTEPS {
-            // A plain comparison: the same as `f64::max` here (a NaN is ignored by both, and
-            // a sum of squares is never −0), without its extra instructions.
+            // One pass over the robots finds the fastest, keeps the old poses and moves
+            // them (the candidates below, if rebuilt, are found at the old poses). The
+            // fastest by a plain comparison: the same as `f64::max` here (a NaN is ignored
+            // by both, and a sum of squares is never −0), without its extra instructions.
             let mut fastest: f64 = 0.0;
-            for b in pw.bodies() {
+            let bodies = pw.bodies();
+            std::mem::swap(&mut self.x, &mut self.old_x);
+            std::mem::swap(&mut self.y, &mut self.old_y);
+            let old = self.old_x.iter().zip(self.old_y.iter());
+            let poses = self
+                .x
+                .iter_mut()
+                .zip(self.y.iter_mut())
+                .zip(self.theta.iter_mut());
+            for ((b, (ox, oy)), ((x, y), theta)) in bodies.iter().zip(old).zip(poses) {
                 let v2 = b.vx * b.vx + b.vy * b.vy;
                 if v2 > fastest {
                     fastest = v2;
                 }
+                *x = *ox + b.vx * dt;
+                *y = *oy + b.vy * dt;
+                *theta += b.w * dt;
             }
             slack -= fastest.sqrt() * dt + SKIN;
             if slack < 0.0 {
@@ -348,30 +374,26 @@ impl World {
                 let r =
                     2.0 * ROBOT_RADIUS + margin + 2.5 * v * dt * (SUBSTEPS - step) as f64 + 1e-6;
                 pairs.clear();
-                self.grid.build(&self.x, &self.y);
+                self.grid.build(&self.old_x, &self.old_y);
                 self.grid
-                    .for_each_pair(&self.x, &self.y, r, |i, j, _| pairs.push((i, j)));
+                    .for_each_pair(&self.old_x, &self.old_y, r, |i, j, _| pairs.push((i, j)));
                 slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
                 same_pairs = false;
+                // The new pairs may link a sleeping group to the others: all wake up.
+                dozing = false;
             }
-            self.old_x.copy_from_slice(&self.x);
-            self.old_y.copy_from_slice(&self.y);
-            for (i, b) in pw.bodies().iter().enumerate() {
-                self.x[i] += b.vx * dt;
-                self.y[i] += b.vy * dt;
-                self.theta[i] += b.w * dt;
-            }
+            let live = if dozing { &awake } else { &pairs };
             let (cr, rr) = (
                 contact_reach(margin),
                 rim_radius(self.arena.centre_apothem, margin),
             );
-            if !self.project(&pairs, &mut pw.cand, cr, rr) {
-                self.enforce_invariants(&pairs);
+            if !self.project(live, &mut pw.cand, cr, rr) {
+                self.enforce_invariants(live);
             }
             pw.solve(
                 &self.x,
                 &self.y,
-                &pairs,
+                live,
                 same_pairs,
                 self.arena.centre_apothem,
                 dt,
@@ -382,6 +404,7 @@ impl World {
         pw.store(&mut self.vx, &mut self.vy);
         self.phys = pw;
         self.near_pairs = pairs;
+        self.awake_pairs = awake;
         self.targets = targets;
     }
 
@@ -391,7 +414,9 @@ impl World {
     /// than `reach`, robots beyond the `rim` radius), which are valid for the solve only
     /// if that pass moved nothing: the pairs are then scanned once per sub-step, not twice.
     /// It collects only if the previous sub-step's first pass moved nothing either (in a
-    /// jam most do move something, and collecting would then be wasted).
+    /// jam most do move something, and collecting would then be wasted). The later passes
+    /// always collect: they follow a pass that moved something, and the one that moves
+    /// nothing, if any, ends the projection with candidates found at the final poses.
     fn project(
         &mut self,
         pairs: &[(u32, u32)],
@@ -409,8 +434,18 @@ impl World {
         };
         cand.valid = collect && clean;
         cand.collect = clean;
-        clean
-            || (1..CONTACT_PASSES).any(|_| !self.projection_pass::<false>(pairs, cand, reach, rim))
+        if clean {
+            return true;
+        }
+        for _ in 1..CONTACT_PASSES {
+            cand.pairs.clear();
+            cand.rim.clear();
+            if !self.projection_pass::<true>(pairs, cand, reach, rim) {
+                cand.valid = true;
+                return true;
+            }
+        }
+        false
     }
 
     /// One Gauss–Seidel projection pass; true when it moved a robot. `COLLECT`: also push
@@ -425,14 +460,16 @@ impl World {
         reach: f64,
         rim: f64,
     ) -> bool {
-        let n = self.len();
         let min_d = 2.0 * ROBOT_RADIUS;
         let ca = self.arena.centre_apothem;
+        // Slices, not the fields: a store through a field's buffer would make the compiler
+        // reload the other fields' headers.
+        let (xs, ys) = (&mut self.x[..], &mut self.y[..]);
         let mut any = false;
         for (p, &(i, j)) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
-            let dx = self.x[j] - self.x[i];
-            let dy = self.y[j] - self.y[i];
+            let dx = xs[j] - xs[i];
+            let dy = ys[j] - ys[i];
             let d2 = dx * dx + dy * dy;
             if COLLECT {
                 // Beyond reach is beyond contact too (reach > 2r): one test for most pairs.
@@ -452,14 +489,13 @@ impl World {
                 (1.0, 0.0)
             };
             let half = 0.5 * (min_d + SKIN - d);
-            self.x[i] -= nx * half;
-            self.y[i] -= ny * half;
-            self.x[j] += nx * half;
-            self.y[j] += ny * half;
+            xs[i] -= nx * half;
+            ys[i] -= ny * half;
+            xs[j] += nx * half;
+            ys[j] += ny * half;
         }
-        for i in 0..n {
-            let (x, y) = (self.x[i], self.y[i]);
-            let r2 = x * x + y * y;
+        for (i, (px, py)) in xs.iter_mut().zip(ys.iter_mut()).enumerate() {
+            let r2 = *px * *px + *py * *py;
             if COLLECT && !(r2 <= rim * rim) {
                 cand.rim.push(i as u32);
             }
@@ -467,13 +503,13 @@ impl World {
                 continue;
             }
             for &(nx, ny) in WALL_NORMALS.iter() {
-                let s = self.x[i] * nx + self.y[i] * ny - ca;
+                let s = *px * nx + *py * ny - ca;
                 if s <= 0.0 {
                     continue;
                 }
                 any = true;
-                self.x[i] -= (s + SKIN) * nx;
-                self.y[i] -= (s + SKIN) * ny;
+                *px -= (s + SKIN) * nx;
+                *py -= (s + SKIN) * ny;
             }
         }
         any
