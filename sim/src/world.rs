@@ -93,6 +93,10 @@ pub fn ray_disc(
     (t <= max_len).then_some(t)
 }
 
+/// Swarms up to this size keep their occluder candidates as one 64-bit neighbour mask per
+/// robot (two bit operations per pair to build); larger ones as CSR adjacency lists.
+const MASK_ROBOTS: usize = 64;
+
 /// A robot within occluder reach of another: centre distance and position, stored with
 /// the adjacency so the occlusion scan reads one contiguous run.
 #[derive(Clone, Copy, Debug, Default)]
@@ -128,9 +132,16 @@ pub struct World {
     near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
     rab: Vec<(u32, u32, f64)>,
-    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and their CSR
-    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours).
+    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and, for swarms
+    /// above [`MASK_ROBOTS`], their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
+    /// are robot i's neighbours).
     reach_pairs: Vec<(u32, u32, f64)>,
+    /// For swarms up to [`MASK_ROBOTS`]: bit k of `near_mask[i]` is set when robot k is
+    /// within `OCCLUDER_REACH` of robot i, and `mask_xy[k]` is robot k's position (filled
+    /// by the pair pass when reception is on). Fixed-size arrays indexed by `k & 63`: the
+    /// bit scans need no bounds checks.
+    near_mask: Box<[u64; MASK_ROBOTS]>,
+    mask_xy: Box<[(f64, f64); MASK_ROBOTS]>,
     adj_start: Vec<u32>,
     /// Scratch of the adjacency's counting sort.
     adj_fill: Vec<u32>,
@@ -200,6 +211,8 @@ impl World {
             near_pairs: Vec::new(),
             rab: Vec::new(),
             reach_pairs: Vec::new(),
+            near_mask: Box::new([0; MASK_ROBOTS]),
+            mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
             adj_start: vec![0; n + 1],
             adj_fill: Vec::new(),
             adj: Vec::new(),
@@ -540,7 +553,9 @@ impl World {
         }
         // Occlusion needs the neighbours of a receiver only if a message survived the loss.
         if !self.rab.is_empty() {
-            self.build_adjacency();
+            if !self.masked() {
+                self.build_adjacency();
+            }
             self.deliver_messages();
         }
         if proximity || ground {
@@ -636,8 +651,21 @@ impl World {
             return;
         }
         let (key, th) = (self.loss_key, self.loss_threshold);
+        let masked = self.masked();
+        if masked {
+            let n = self.len();
+            self.near_mask[..n].fill(0);
+            for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
+                *xy = (self.x[k], self.y[k]);
+            }
+        }
         for pair in self.reach_pairs.iter_mut() {
             let (i, j, d2) = *pair;
+            if masked {
+                let (i, j) = (i as usize & 63, j as usize & 63);
+                self.near_mask[i] |= 1 << j;
+                self.near_mask[j] |= 1 << i;
+            }
             let d = d2.sqrt();
             pair.2 = d;
             if d < NEAR {
@@ -813,9 +841,17 @@ impl World {
         self.ground_valid = ground;
     }
 
+    /// Whether the occluder candidates are kept as neighbour masks (else as CSR lists).
+    fn masked(&self) -> bool {
+        self.len() <= MASK_ROBOTS
+    }
+
     /// Whether another robot's body blocks the line from sender `s` to receiver `r`, `d`
     /// apart. Walls never do: the arena is convex and both centres lie inside it.
     fn occluded(&self, s: usize, r: usize, d: f64) -> bool {
+        if self.masked() {
+            return self.occluded_masked(s, r);
+        }
         let (ax, ay) = (self.x[s], self.y[s]);
         let (bx, by) = (self.x[r], self.y[r]);
         let (ex, ey) = (bx - ax, by - ay);
@@ -847,6 +883,45 @@ impl World {
             }
             // A disc whose closest point on the segment is an end point touches neither
             // end's body, so it cannot reach the segment either.
+            let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
+            if t <= 0.0 || t >= 1.0 {
+                continue;
+            }
+            let px = ax + t * ex - cx;
+            let py = ay + t * ey - cy;
+            if px * px + py * py < rr {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// [`World::occluded`] for swarms up to [`MASK_ROBOTS`], from the neighbour masks.
+    ///
+    /// A disc that meets the segment at parameter t ∈ (0, 1) has its centre within
+    /// r + t·d of s and r + (1 − t)·d of r, so within occluder reach of both ends: only the
+    /// common neighbours of s and r are tested (s and r themselves are not in the
+    /// intersection). The distance filter of the list form is implied by the dot-product
+    /// filter with a margin of at least min(t, 1 − t)·d, which for non-overlapping robots
+    /// is over a radius, so both forms test the same robots exactly and agree bit for bit.
+    fn occluded_masked(&self, s: usize, r: usize) -> bool {
+        let (ax, ay) = (self.x[s], self.y[s]);
+        let (bx, by) = (self.x[r], self.y[r]);
+        let (ex, ey) = (bx - ax, by - ay);
+        let len2 = ex * ex + ey * ey;
+        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        let far = rr * len2 * (1.0 + 1e-6);
+        let mut common = self.near_mask[s & 63] & self.near_mask[r & 63];
+        while common != 0 {
+            let k = common.trailing_zeros() as usize & 63;
+            common &= common - 1;
+            let (cx, cy) = self.mask_xy[k];
+            let (ux, uy) = (cx - ax, cy - ay);
+            let dot = ux * ex + uy * ey;
+            let cross = ux * ey - uy * ex;
+            if !((dot > 0.0) & (dot < len2) & (cross * cross < far)) {
+                continue;
+            }
             let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
             if t <= 0.0 || t >= 1.0 {
                 continue;
@@ -1137,6 +1212,65 @@ mod tests {
         assert_eq!(c.len(), 1);
         // C faces −x, so B (at −x of C) is straight ahead.
         assert!(c[0].bearing.abs() < 1e-12);
+    }
+
+    /// The senders each robot hears, from the definition: within range, and no third
+    /// body within a radius of the segment's interior.
+    fn heard_by_definition(w: &World) -> Vec<Vec<u16>> {
+        let n = w.len();
+        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        (0..n)
+            .map(|r| {
+                (0..n)
+                    .filter(|&s| {
+                        let (ex, ey) = (w.x[r] - w.x[s], w.y[r] - w.y[s]);
+                        let len2 = ex * ex + ey * ey;
+                        s != r
+                            && len2.sqrt() < RAB_RANGE
+                            && !(0..n).any(|k| {
+                                let t = ((w.x[k] - w.x[s]) * ex + (w.y[k] - w.y[s]) * ey) / len2;
+                                let px = w.x[s] + t * ex - w.x[k];
+                                let py = w.y[s] + t * ey - w.y[k];
+                                t > 0.0 && t < 1.0 && px * px + py * py < rr
+                            })
+                    })
+                    .map(|s| s as u16)
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Both forms of the occluder candidates (neighbour masks up to 64 robots, CSR lists
+    /// above) deliver exactly the messages of the definition in a dense, jittered crowd.
+    #[test]
+    fn occlusion_matches_the_definition_with_masks_and_lists() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for (n, side) in [(40, 7), (64, 8), (100, 10)] {
+            let poses: Vec<_> = (0..n)
+                .map(|i| {
+                    let (gx, gy) = ((i % side) as f64, (i / side) as f64);
+                    let jx = rng.random_range(-0.01..0.01);
+                    let jy = rng.random_range(-0.01..0.01);
+                    (0.1 * gx - 0.45 + jx, 0.1 * gy - 0.45 + jy, 0.0)
+                })
+                .collect();
+            let mut w = world(&poses);
+            assert_eq!(w.masked(), n <= MASK_ROBOTS);
+            w.sense(1, &grey);
+            let got: Vec<Vec<u16>> = w
+                .sensors
+                .iter()
+                .map(|s| s.packets.iter().map(|p| p.sender).collect())
+                .collect();
+            let want = heard_by_definition(&w);
+            let heard: usize = want.iter().map(Vec::len).sum();
+            assert!(
+                heard > 3 * n && heard < n * (n - 1) / 2,
+                "n {n}: {heard} heard"
+            );
+            assert_eq!(got, want, "n = {n}");
+        }
     }
 
     #[test]
