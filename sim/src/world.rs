@@ -142,6 +142,9 @@ pub struct World {
     /// bit scans need no bounds checks.
     near_mask: Box<[u64; MASK_ROBOTS]>,
     mask_xy: Box<[(f64, f64); MASK_ROBOTS]>,
+    /// `last_blocker[s][r]`: the robot found blocking the message from s to r at its last
+    /// occlusion test (a hint, tried first; 0 before any).
+    last_blocker: Box<[[u8; MASK_ROBOTS]; MASK_ROBOTS]>,
     adj_start: Vec<u32>,
     /// Scratch of the adjacency's counting sort.
     adj_fill: Vec<u32>,
@@ -213,6 +216,7 @@ impl World {
             reach_pairs: Vec::new(),
             near_mask: Box::new([0; MASK_ROBOTS]),
             mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
+            last_blocker: Box::new([[0; MASK_ROBOTS]; MASK_ROBOTS]),
             adj_start: vec![0; n + 1],
             adj_fill: Vec::new(),
             adj: Vec::new(),
@@ -759,7 +763,8 @@ impl World {
 
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
-        for &(r, s, d) in &self.rab {
+        for m in 0..self.rab.len() {
+            let (r, s, d) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
             if self.occluded(s, r, d) {
                 continue;
@@ -848,7 +853,7 @@ impl World {
 
     /// Whether another robot's body blocks the line from sender `s` to receiver `r`, `d`
     /// apart. Walls never do: the arena is convex and both centres lie inside it.
-    fn occluded(&self, s: usize, r: usize, d: f64) -> bool {
+    fn occluded(&mut self, s: usize, r: usize, d: f64) -> bool {
         if self.masked() {
             return self.occluded_masked(s, r);
         }
@@ -904,31 +909,46 @@ impl World {
     /// intersection). The distance filter of the list form is implied by the dot-product
     /// filter with a margin of at least min(t, 1 − t)·d, which for non-overlapping robots
     /// is over a radius, so both forms test the same robots exactly and agree bit for bit.
-    fn occluded_masked(&self, s: usize, r: usize) -> bool {
+    ///
+    /// The robot that blocked the message from s to r the last time it was tested is
+    /// tried first: most of a swarm stands still from one tick to the next, so it usually
+    /// still blocks, and the answer (whether any common neighbour blocks) is the same
+    /// whichever blocker is found.
+    fn occluded_masked(&mut self, s: usize, r: usize) -> bool {
         let (ax, ay) = (self.x[s], self.y[s]);
         let (bx, by) = (self.x[r], self.y[r]);
         let (ex, ey) = (bx - ax, by - ay);
         let len2 = ex * ex + ey * ey;
         let rr = ROBOT_RADIUS * ROBOT_RADIUS;
         let far = rr * len2 * (1.0 + 1e-6);
-        let mut common = self.near_mask[s & 63] & self.near_mask[r & 63];
-        while common != 0 {
-            let k = common.trailing_zeros() as usize & 63;
-            common &= common - 1;
-            let (cx, cy) = self.mask_xy[k];
+        let xy = &self.mask_xy;
+        let blocks = |k: usize| {
+            let (cx, cy) = xy[k & 63];
             let (ux, uy) = (cx - ax, cy - ay);
             let dot = ux * ex + uy * ey;
             let cross = ux * ey - uy * ex;
             if !((dot > 0.0) & (dot < len2) & (cross * cross < far)) {
-                continue;
+                return false;
             }
             let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
             if t <= 0.0 || t >= 1.0 {
-                continue;
+                return false;
             }
             let px = ax + t * ex - cx;
             let py = ay + t * ey - cy;
-            if px * px + py * py < rr {
+            px * px + py * py < rr
+        };
+        let mut common = self.near_mask[s & 63] & self.near_mask[r & 63];
+        let last = &mut self.last_blocker[s & 63][r & 63];
+        let hint = usize::from(*last) & 63;
+        if (common >> hint) & 1 == 1 && blocks(hint) {
+            return true;
+        }
+        while common != 0 {
+            let k = common.trailing_zeros() as usize & 63;
+            common &= common - 1;
+            if blocks(k) {
+                *last = k as u8;
                 return true;
             }
         }
@@ -1257,19 +1277,29 @@ mod tests {
                 .collect();
             let mut w = world(&poses);
             assert_eq!(w.masked(), n <= MASK_ROBOTS);
-            w.sense(1, &grey);
-            let got: Vec<Vec<u16>> = w
-                .sensors
-                .iter()
-                .map(|s| s.packets.iter().map(|p| p.sender).collect())
-                .collect();
-            let want = heard_by_definition(&w);
-            let heard: usize = want.iter().map(Vec::len).sum();
-            assert!(
-                heard > 3 * n && heard < n * (n - 1) / 2,
-                "n {n}: {heard} heard"
-            );
-            assert_eq!(got, want, "n = {n}");
+            // The second sensing, after every third robot moved, starts from stale blocker
+            // hints.
+            for tick in 1..=2 {
+                if tick == 2 {
+                    for i in (0..n).step_by(3) {
+                        w.x[i] += rng.random_range(-0.01..0.01);
+                        w.y[i] += rng.random_range(-0.01..0.01);
+                    }
+                }
+                w.sense(tick, &grey);
+                let got: Vec<Vec<u16>> = w
+                    .sensors
+                    .iter()
+                    .map(|s| s.packets.iter().map(|p| p.sender).collect())
+                    .collect();
+                let want = heard_by_definition(&w);
+                let heard: usize = want.iter().map(Vec::len).sum();
+                assert!(
+                    heard > 3 * n && heard < n * (n - 1) / 2,
+                    "n {n}: {heard} heard"
+                );
+                assert_eq!(got, want, "n = {n}, tick {tick}");
+            }
         }
     }
 
