@@ -572,13 +572,19 @@ impl World {
     /// Per robot: heading trigonometry, ray directions, cleared hits and packets.
     fn prepare(&mut self) {
         for i in 0..self.len() {
-            let (s, c) = self.sin_cos(i);
-            // The ray directions depend on the heading only: kept while it does not change.
-            if self.rays_of[i].to_bits() != self.theta[i].to_bits() || self.theta[i].is_nan() {
-                for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
-                    self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+            let t = self.theta[i].to_bits();
+            // The trigonometry and the ray directions depend on the heading only: kept while
+            // it does not change, which for most robots of a tick is checked here without
+            // a call.
+            let rays_stale = self.rays_of[i].to_bits() != t || self.theta[i].is_nan();
+            if rays_stale || self.trig_of[i].to_bits() != t {
+                let (s, c) = self.sin_cos(i);
+                if rays_stale {
+                    for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
+                        self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+                    }
+                    self.rays_of[i] = self.theta[i];
                 }
-                self.rays_of[i] = self.theta[i];
             }
             let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
             self.moved[i] = pose != self.sensed_pose[i];
