@@ -661,38 +661,39 @@ impl World {
             return;
         }
         let (key, th) = (self.loss_key, self.loss_threshold);
-        let masked = self.masked();
-        if masked {
+        if self.masked() {
             let n = self.len();
-            self.near_mask[..n].fill(0);
+            let masks = &mut *self.near_mask;
+            masks[..n].fill(0);
+            for &(i, j, _) in &self.reach_pairs {
+                let (i, j) = (i as usize & 63, j as usize & 63);
+                masks[i] |= 1 << j;
+                masks[j] |= 1 << i;
+            }
             for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
                 *xy = (self.x[k], self.y[k]);
             }
         }
+        let (near, rab, prox) = (&mut self.near_pairs, &mut self.rab, &mut self.prox_pairs);
         for pair in self.reach_pairs.iter_mut() {
             let (i, j, d2) = *pair;
-            if masked {
-                let (i, j) = (i as usize & 63, j as usize & 63);
-                self.near_mask[i] |= 1 << j;
-                self.near_mask[j] |= 1 << i;
-            }
             let d = d2.sqrt();
             pair.2 = d;
             if d < NEAR {
-                self.near_pairs.push((i, j));
+                near.push((i, j));
             }
             if d >= RAB_RANGE {
                 continue;
             }
             let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
             if !i_to_j {
-                self.rab.push((j, i, d));
+                rab.push((j, i, d));
             }
             if !j_to_i {
-                self.rab.push((i, j, d));
+                rab.push((i, j, d));
             }
             if proximity && d < PROX_REACH {
-                self.prox_pairs.push((i, j));
+                prox.push((i, j));
             }
         }
     }
