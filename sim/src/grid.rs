@@ -108,27 +108,16 @@ impl Grid {
                             f(i.min(j), i.max(j), d2);
                         }
                     };
-                    for &j in &self.order[a + 1..row_end] {
-                        visit(j);
-                    }
-                    for &j in above {
-                        visit(j);
+                    // One loop over both runs: `visit` (and `f`) has a single call site, so
+                    // it is inlined even when `f` is large (the sensing's pair pass).
+                    for run in [&self.order[a + 1..row_end], above] {
+                        for &j in run {
+                            visit(j);
+                        }
                     }
                 }
             }
         }
-    }
-
-    /// Appends `(i, j, d²)` for every pair closer than `max_dist`, in the order of
-    /// [`Grid::for_each_pair`].
-    pub fn pairs_within(
-        &self,
-        x: &[f64],
-        y: &[f64],
-        max_dist: f64,
-        out: &mut Vec<(u32, u32, f64)>,
-    ) {
-        self.for_each_pair(x, y, max_dist, |i, j, d2| out.push((i, j, d2)));
     }
 
     /// Calls `f(k)` for every robot in the 3 × 3 cells around the point.
@@ -212,8 +201,7 @@ mod tests {
             let mut g = Grid::new(extent, 0.75);
             g.build(&x, &y);
             let mut got = Vec::new();
-            g.pairs_within(&x, &y, 0.735, &mut got);
-            let got: Vec<_> = got.iter().map(|&(i, j, d2)| (i, j, d2.to_bits())).collect();
+            g.for_each_pair(&x, &y, 0.735, |i, j, d2| got.push((i, j, d2.to_bits())));
             let want = reference_order(&g, &x, &y, 0.735);
             assert!(!want.is_empty());
             assert_eq!(got, want, "n = {n}");

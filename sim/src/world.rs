@@ -132,8 +132,8 @@ pub struct World {
     near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
     rab: Vec<(u32, u32, f64)>,
-    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and, for swarms
-    /// above [`MASK_ROBOTS`], their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
+    /// For swarms above [`MASK_ROBOTS`], the pairs within `OCCLUDER_REACH` at this
+    /// sensing (i, j, d) and their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
     /// are robot i's neighbours).
     reach_pairs: Vec<(u32, u32, f64)>,
     /// For swarms up to [`MASK_ROBOTS`]: bit k of `near_mask[i]` is set when robot k is
@@ -633,57 +633,57 @@ impl World {
     /// 85 %, so most candidates never reach the occlusion test) and proximity hits.
     /// Without reception the pass shrinks to the proximity reach (or the contact
     /// candidates); the grid visits the same pairs in the same order, so the contact list
-    /// is the same.
+    /// is the same. The work is done inside the grid's scan, so no list of the pairs is
+    /// built except, above [`MASK_ROBOTS`] robots, for the adjacency lists.
     fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
         self.near_pairs.clear();
         self.rab.clear();
         self.reach_pairs.clear();
-        let lim = if messages {
-            OCCLUDER_REACH
-        } else if proximity {
-            PROX_REACH.max(NEAR)
-        } else {
-            NEAR
-        };
         std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
         self.prox_pairs.clear();
-        self.grid
-            .pairs_within(&self.x, &self.y, lim, &mut self.reach_pairs);
+        let (x, y) = (&self.x, &self.y);
+        let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
         if !messages {
-            for &(i, j, d2) in &self.reach_pairs {
+            let lim = if proximity {
+                PROX_REACH.max(NEAR)
+            } else {
+                NEAR
+            };
+            self.grid.for_each_pair(x, y, lim, |i, j, d2| {
                 if d2 < NEAR * NEAR {
-                    self.near_pairs.push((i, j));
+                    near.push((i, j));
                 }
                 if proximity && d2 < PROX_REACH * PROX_REACH {
-                    self.prox_pairs.push((i, j));
+                    prox.push((i, j));
                 }
-            }
+            });
             return;
         }
         let (key, th) = (self.loss_key, self.loss_threshold);
-        if self.masked() {
-            let n = self.len();
-            let masks = &mut *self.near_mask;
+        let n = x.len();
+        let masked = n <= MASK_ROBOTS;
+        let masks = &mut *self.near_mask;
+        if masked {
             masks[..n].fill(0);
-            for &(i, j, _) in &self.reach_pairs {
+            for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
+                *xy = (x[k], y[k]);
+            }
+        }
+        let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
+        self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
+            let d = d2.sqrt();
+            if masked {
                 let (i, j) = (i as usize & 63, j as usize & 63);
                 masks[i] |= 1 << j;
                 masks[j] |= 1 << i;
+            } else {
+                reach.push((i, j, d));
             }
-            for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
-                *xy = (self.x[k], self.y[k]);
-            }
-        }
-        let (near, rab, prox) = (&mut self.near_pairs, &mut self.rab, &mut self.prox_pairs);
-        for pair in self.reach_pairs.iter_mut() {
-            let (i, j, d2) = *pair;
-            let d = d2.sqrt();
-            pair.2 = d;
             if d < NEAR {
                 near.push((i, j));
             }
             if d >= RAB_RANGE {
-                continue;
+                return;
             }
             let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
             if !i_to_j {
@@ -695,7 +695,7 @@ impl World {
             if proximity && d < PROX_REACH {
                 prox.push((i, j));
             }
-        }
+        });
     }
 
     /// Proximity hits on the walls, only for robots whose rays can reach them (and that
