@@ -670,32 +670,35 @@ impl World {
             }
         }
         let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
-        self.grid.for_each_pair(x, y, OCCLUDER_REACH, |i, j, d2| {
-            let d = d2.sqrt();
-            if masked {
-                let (i, j) = (i as usize & 63, j as usize & 63);
-                masks[i] |= 1 << j;
-                masks[j] |= 1 << i;
-            } else {
-                reach.push((i, j, d));
-            }
-            if d < NEAR {
-                near.push((i, j));
-            }
-            if d >= RAB_RANGE {
-                return;
-            }
-            let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
-            if !i_to_j {
-                rab.push((j, i, d));
-            }
-            if !j_to_i {
-                rab.push((i, j, d));
-            }
-            if proximity && d < PROX_REACH {
-                prox.push((i, j));
-            }
-        });
+        // The distance tests on d² (exactly the tests on d, see `sqrt_below`): the square
+        // root is taken only for the pairs whose distance is delivered or listed.
+        let [near2, range2, prox2] = [NEAR, RAB_RANGE, PROX_REACH].map(sqrt_below);
+        self.grid
+            .for_each_pair(x, y, OCCLUDER_REACH, move |i, j, d2| {
+                if masked {
+                    let (i, j) = (i as usize & 63, j as usize & 63);
+                    masks[i] |= 1 << j;
+                    masks[j] |= 1 << i;
+                } else {
+                    reach.push((i, j, d2.sqrt()));
+                }
+                if d2 < near2 {
+                    near.push((i, j));
+                }
+                if d2 >= range2 {
+                    return;
+                }
+                let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
+                if !i_to_j {
+                    rab.push((j, i, d2.sqrt()));
+                }
+                if !j_to_i {
+                    rab.push((i, j, d2.sqrt()));
+                }
+                if proximity && d2 < prox2 {
+                    prox.push((i, j));
+                }
+            });
     }
 
     /// Proximity hits on the walls, only for robots whose rays can reach them (and that
@@ -983,6 +986,21 @@ impl World {
     }
 }
 
+/// The least `t` with `t.sqrt() >= c` (c > 0): IEEE square roots are correctly rounded,
+/// hence monotonic, so `d2 < sqrt_below(c)` is exactly `d2.sqrt() < c` for every d², NaN
+/// included (and `d2 >= sqrt_below(c)` is `d2.sqrt() >= c` for every d² but NaN), and the
+/// distance tests need no square root.
+fn sqrt_below(c: f64) -> f64 {
+    let mut t = c * c;
+    while t.sqrt() >= c {
+        t = t.next_down();
+    }
+    while t.sqrt() < c {
+        t = t.next_up();
+    }
+    t
+}
+
 #[inline]
 fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
     if level <= 0.0 {
@@ -1178,6 +1196,25 @@ mod tests {
             .flat_map(|s| s.proximity)
             .filter(|&p| p > 0.0);
         assert!(seen.count() > 30, "the cluster is within ray reach");
+    }
+
+    #[test]
+    fn squared_limits_are_the_distance_tests() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for c in [NEAR, RAB_RANGE, PROX_REACH, OCCLUDER_REACH, 0.3, 1.0 / 3.0] {
+            let t = sqrt_below(c);
+            // The boundary itself and its neighbours, then random squares around c².
+            let mut probes = vec![t, t.next_down(), t.next_up(), c * c, f64::NAN];
+            probes.extend((0..10_000).map(|_| c * c * rng.random_range(0.999_999..1.000_001)));
+            for d2 in probes {
+                assert_eq!(d2 < t, d2.sqrt() < c, "c {c}, d² {d2:e}");
+                if !d2.is_nan() {
+                    assert_eq!(d2 >= t, d2.sqrt() >= c, "c {c}, d² {d2:e}");
+                }
+            }
+            assert!(t.next_down().sqrt() < c && t.sqrt() >= c);
+        }
     }
 
     #[test]
