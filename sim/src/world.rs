@@ -649,7 +649,7 @@ impl World {
             } else {
                 NEAR
             };
-            self.grid.for_each_pair(x, y, lim, |i, j, d2| {
+            self.grid.for_each_pair(x, y, lim, move |i, j, d2| {
                 if d2 < NEAR * NEAR {
                     near.push((i, j));
                 }
