@@ -932,14 +932,16 @@ impl World {
         let rr = ROBOT_RADIUS * ROBOT_RADIUS;
         let far = rr * len2 * (1.0 + 1e-6);
         let xy = &self.mask_xy;
-        let blocks = |k: usize| {
+        // The conservative filter (see `occluded`), as 0 or 1 without a branch.
+        let passes = |k: usize| {
             let (cx, cy) = xy[k & 63];
             let (ux, uy) = (cx - ax, cy - ay);
             let dot = ux * ex + uy * ey;
             let cross = ux * ey - uy * ex;
-            if !((dot > 0.0) & (dot < len2) & (cross * cross < far)) {
-                return false;
-            }
+            u64::from(dot > 0.0) & u64::from(dot < len2) & u64::from(cross * cross < far)
+        };
+        let blocks = |k: usize| {
+            let (cx, cy) = xy[k & 63];
             let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
             if t <= 0.0 || t >= 1.0 {
                 return false;
@@ -948,15 +950,23 @@ impl World {
             let py = ay + t * ey - cy;
             px * px + py * py < rr
         };
-        let mut common = self.near_mask[s & 63] & self.near_mask[r & 63];
+        let common = self.near_mask[s & 63] & self.near_mask[r & 63];
         let last = &mut self.last_blocker[s & 63][r & 63];
         let hint = usize::from(*last) & 63;
-        if (common >> hint) & 1 == 1 && blocks(hint) {
+        if (common >> hint) & 1 == 1 && passes(hint) == 1 && blocks(hint) {
             return true;
         }
-        while common != 0 {
-            let k = common.trailing_zeros() as usize & 63;
-            common &= common - 1;
+        // The filter's outcomes are unpredictable: they are collected as a mask without a
+        // branch (over all robots, a plain loop; then kept for the common neighbours), and
+        // only the few robots that pass it take the exact test.
+        let mut candidates = 0;
+        for k in 0..self.x.len().min(MASK_ROBOTS) {
+            candidates |= passes(k) << k;
+        }
+        candidates &= common;
+        while candidates != 0 {
+            let k = candidates.trailing_zeros() as usize & 63;
+            candidates &= candidates - 1;
             if blocks(k) {
                 *last = k as u8;
                 return true;
