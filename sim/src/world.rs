@@ -131,7 +131,10 @@ pub struct World {
     /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
     near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender, distance) that survived the loss draw.
+    /// (The first `rab_len` entries: the pair pass writes every candidate and counts only
+    /// the survivors, so the random loss outcome is not a branch.)
     rab: Vec<(u32, u32, f64)>,
+    rab_len: usize,
     /// For swarms above [`MASK_ROBOTS`], the pairs within `OCCLUDER_REACH` at this
     /// sensing (i, j, d) and their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
     /// are robot i's neighbours).
@@ -213,6 +216,7 @@ impl World {
             grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
             near_pairs: Vec::new(),
             rab: Vec::new(),
+            rab_len: 0,
             reach_pairs: Vec::new(),
             near_mask: Box::new([0; MASK_ROBOTS]),
             mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
@@ -556,7 +560,7 @@ impl World {
                 .for_each(|p| *p = [f64::INFINITY; 8]);
         }
         // Occlusion needs the neighbours of a receiver only if a message survived the loss.
-        if !self.rab.is_empty() {
+        if self.rab_len > 0 {
             if !self.masked() {
                 self.build_adjacency();
             }
@@ -637,7 +641,7 @@ impl World {
     /// built except, above [`MASK_ROBOTS`] robots, for the adjacency lists.
     fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
         self.near_pairs.clear();
-        self.rab.clear();
+        self.rab_len = 0;
         self.reach_pairs.clear();
         std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
         self.prox_pairs.clear();
@@ -670,8 +674,9 @@ impl World {
             }
         }
         let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
+        let kept = &mut self.rab_len;
         // The distance tests on d² (exactly the tests on d, see `sqrt_below`): the square
-        // root is taken only for the pairs whose distance is delivered or listed.
+        // root is taken only for the pairs within range or listed.
         let [near2, range2, prox2] = [NEAR, RAB_RANGE, PROX_REACH].map(sqrt_below);
         self.grid
             .for_each_pair(x, y, OCCLUDER_REACH, move |i, j, d2| {
@@ -689,12 +694,16 @@ impl World {
                     return;
                 }
                 let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
-                if !i_to_j {
-                    rab.push((j, i, d2.sqrt()));
+                // Both messages are written and only the survivors counted: a loss of
+                // 85 % as a branch would be mispredicted about once in six.
+                if rab.len() < *kept + 2 {
+                    rab.resize((*kept + 2).max(2 * rab.len()), (0, 0, 0.0));
                 }
-                if !j_to_i {
-                    rab.push((i, j, d2.sqrt()));
-                }
+                let d = d2.sqrt();
+                rab[*kept] = (j, i, d);
+                *kept += usize::from(!i_to_j);
+                rab[*kept] = (i, j, d);
+                *kept += usize::from(!j_to_i);
                 if proximity && d2 < prox2 {
                     prox.push((i, j));
                 }
@@ -773,7 +782,7 @@ impl World {
 
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
-        for m in 0..self.rab.len() {
+        for m in 0..self.rab_len {
             let (r, s, d) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
             if self.occluded(s, r, d) {
