@@ -130,10 +130,10 @@ pub struct World {
     grid: Grid,
     /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
     near_pairs: Vec<(u32, u32)>,
-    /// Message candidates (receiver, sender, distance) that survived the loss draw.
+    /// Message candidates (receiver, sender) that survived the loss draw.
     /// (The first `rab_len` entries: the pair pass writes every candidate and counts only
     /// the survivors, so the random loss outcome is not a branch.)
-    rab: Vec<(u32, u32, f64)>,
+    rab: Vec<(u32, u32)>,
     rab_len: usize,
     /// For swarms above [`MASK_ROBOTS`], the pairs within `OCCLUDER_REACH` at this
     /// sensing (i, j, d) and their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
@@ -697,12 +697,11 @@ impl World {
                 // Both messages are written and only the survivors counted: a loss of
                 // 85 % as a branch would be mispredicted about once in six.
                 if rab.len() < *kept + 2 {
-                    rab.resize((*kept + 2).max(2 * rab.len()), (0, 0, 0.0));
+                    rab.resize((*kept + 2).max(2 * rab.len()), (0, 0));
                 }
-                let d = d2.sqrt();
-                rab[*kept] = (j, i, d);
+                rab[*kept] = (j, i);
                 *kept += usize::from(!i_to_j);
-                rab[*kept] = (i, j, d);
+                rab[*kept] = (i, j);
                 *kept += usize::from(!j_to_i);
                 if proximity && d2 < prox2 {
                     prox.push((i, j));
@@ -783,13 +782,16 @@ impl World {
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
         for m in 0..self.rab_len {
-            let (r, s, d) = self.rab[m];
+            let (r, s) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
+            let dx = self.x[s] - self.x[r];
+            let dy = self.y[s] - self.y[r];
+            // The grid's d² of the pair, bit for bit: it squares the same differences, up
+            // to a sign.
+            let d = (dx * dx + dy * dy).sqrt();
             if self.occluded(s, r, d) {
                 continue;
             }
-            let dx = self.x[s] - self.x[r];
-            let dy = self.y[s] - self.y[r];
             let (c, sn) = (self.cos[r], self.sin[r]);
             let lx = c * dx + sn * dy;
             let ly = -sn * dx + c * dy;
