@@ -1040,21 +1040,13 @@ fn with_noise(v: f64, level: f64, u: f64) -> f64 {
 /// Draws per robot per tick: 8 proximity and 3 ground values.
 const NOISE_DRAWS: usize = 8 + 3;
 
-/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()` at once: one `fill_bytes` of 8 bytes
-/// per draw consumes the stream's 32-bit words in the same order as as many `next_u64`
-/// calls (low word first), and each u64 becomes a float as rand's `StandardUniform` does
-/// (top 53 bits × 2⁻⁵³), without the per-call buffer bookkeeping.
+/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()`: each u64 becomes a float as rand's
+/// `StandardUniform` does (top 53 bits × 2⁻⁵³). The words come from `next_u64` in
+/// registers: a `fill_bytes` into a byte buffer read back as u64 stalls on the store
+/// forwarding of the buffer's narrower stores.
 #[inline]
 fn uniforms(rng: &mut ChaCha8Rng) -> [f64; NOISE_DRAWS] {
-    let mut bytes = [0u8; 8 * NOISE_DRAWS];
-    rng.fill_bytes(&mut bytes);
-    let mut u = [0.0; NOISE_DRAWS];
-    for (u, b) in u.iter_mut().zip(bytes.chunks_exact(8)) {
-        let mut w = [0u8; 8];
-        w.copy_from_slice(b);
-        *u = (u64::from_le_bytes(w) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-    }
-    u
+    std::array::from_fn(|_| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64))
 }
 
 /// Cast robot `i`'s 8 proximity rays (world-frame directions `rays`) at robot `j`'s body,
