@@ -541,6 +541,9 @@ impl World {
     /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
     /// mission's floor colour, the same function at every sensing of a world (a robot that
     /// did not move keeps its floor colours); `tick` keys the message-loss draws.
+    ///
+    /// Kept out of line (one call a tick) so that profiles show the phase as a whole.
+    #[inline(never)]
     pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
         self.grid.build(&self.x, &self.y);
