@@ -74,7 +74,19 @@ impl Grid {
     /// own cell, then the cells (cx + 1, cy), (cx − 1, cy + 1), (cx, cy + 1), (cx + 1,
     /// cy + 1). Cells are stored row by row, so the first two groups are one contiguous
     /// run of `order` and the last three another.
-    pub fn for_each_pair(
+    ///
+    /// Out of line (its callers' code stays as compact as it was before the inlined form
+    /// existed); see [`Grid::for_each_pair_inlined`].
+    #[inline(never)]
+    pub fn for_each_pair(&self, x: &[f64], y: &[f64], max_dist: f64, f: impl FnMut(u32, u32, f64)) {
+        self.for_each_pair_inlined(x, y, max_dist, f);
+    }
+
+    /// [`Grid::for_each_pair`], inlined into its caller: a closure that keeps state
+    /// across pairs (counters, buffers) then lives in the caller's registers instead of
+    /// being reloaded through a pointer for every pair.
+    #[inline(always)]
+    pub(crate) fn for_each_pair_inlined(
         &self,
         x: &[f64],
         y: &[f64],

@@ -677,12 +677,13 @@ impl World {
             }
         }
         let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
-        let kept = &mut self.rab_len;
+        let mut survivors = 0;
+        let kept = &mut survivors;
         // The distance tests on d² (exactly the tests on d, see `sqrt_below`): the square
         // root is taken only for the pairs within range or listed.
         let [near2, range2, prox2] = [NEAR, RAB_RANGE, PROX_REACH].map(sqrt_below);
         self.grid
-            .for_each_pair(x, y, OCCLUDER_REACH, move |i, j, d2| {
+            .for_each_pair_inlined(x, y, OCCLUDER_REACH, move |i, j, d2| {
                 if masked {
                     let (i, j) = (i as usize & 63, j as usize & 63);
                     masks[i] |= 1 << j;
@@ -710,6 +711,7 @@ impl World {
                     prox.push((i, j));
                 }
             });
+        self.rab_len = survivors;
     }
 
     /// Proximity hits on the walls, only for robots whose rays can reach them (and that
