@@ -93,6 +93,10 @@ pub fn ray_disc(
     (t <= max_len).then_some(t)
 }
 
+/// Swarms up to this size keep their occluder candidates as one 64-bit neighbour mask per
+/// robot (two bit operations per pair to build); larger ones as CSR adjacency lists.
+const MASK_ROBOTS: usize = 64;
+
 /// A robot within occluder reach of another: centre distance and position, stored with
 /// the adjacency so the occlusion scan reads one contiguous run.
 #[derive(Clone, Copy, Debug, Default)]
@@ -126,11 +130,24 @@ pub struct World {
     grid: Grid,
     /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
     near_pairs: Vec<(u32, u32)>,
-    /// Message candidates (receiver, sender, distance) that survived the loss draw.
-    rab: Vec<(u32, u32, f64)>,
-    /// Pairs within `OCCLUDER_REACH` at this sensing (i, j, d² then d), and their CSR
-    /// adjacency (`adj[adj_start[i]..adj_start[i + 1]]` are robot i's neighbours).
+    /// Message candidates (receiver, sender) that survived the loss draw.
+    /// (The first `rab_len` entries: the pair pass writes every candidate and counts only
+    /// the survivors, so the random loss outcome is not a branch.)
+    rab: Vec<(u32, u32)>,
+    rab_len: usize,
+    /// For swarms above [`MASK_ROBOTS`], the pairs within `OCCLUDER_REACH` at this
+    /// sensing (i, j, d) and their CSR adjacency (`adj[adj_start[i]..adj_start[i + 1]]`
+    /// are robot i's neighbours).
     reach_pairs: Vec<(u32, u32, f64)>,
+    /// For swarms up to [`MASK_ROBOTS`]: bit k of `near_mask[i]` is set when robot k is
+    /// within `OCCLUDER_REACH` of robot i, and `mask_xy[k]` is robot k's position (filled
+    /// by the pair pass when reception is on). Fixed-size arrays indexed by `k & 63`: the
+    /// bit scans need no bounds checks.
+    near_mask: Box<[u64; MASK_ROBOTS]>,
+    mask_xy: Box<[(f64, f64); MASK_ROBOTS]>,
+    /// `last_blocker[s][r]`: the robot found blocking the message from s to r at its last
+    /// occlusion test (a hint, tried first; 0 before any).
+    last_blocker: Box<[[u8; MASK_ROBOTS]; MASK_ROBOTS]>,
     adj_start: Vec<u32>,
     /// Scratch of the adjacency's counting sort.
     adj_fill: Vec<u32>,
@@ -201,7 +218,11 @@ impl World {
             grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
             near_pairs: Vec::new(),
             rab: Vec::new(),
+            rab_len: 0,
             reach_pairs: Vec::new(),
+            near_mask: Box::new([0; MASK_ROBOTS]),
+            mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
+            last_blocker: Box::new([[0; MASK_ROBOTS]; MASK_ROBOTS]),
             adj_start: vec![0; n + 1],
             adj_fill: Vec::new(),
             adj: Vec::new(),
@@ -556,6 +577,9 @@ impl World {
     /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
     /// mission's floor colour, the same function at every sensing of a world (a robot that
     /// did not move keeps its floor colours); `tick` keys the message-loss draws.
+    ///
+    /// Kept out of line (one call a tick) so that profiles show the phase as a whole.
+    #[inline(never)]
     pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
         self.grid.build(&self.x, &self.y);
@@ -575,8 +599,10 @@ impl World {
                 .for_each(|p| *p = [f64::INFINITY; 8]);
         }
         // Occlusion needs the neighbours of a receiver only if a message survived the loss.
-        if !self.rab.is_empty() {
-            self.build_adjacency();
+        if self.rab_len > 0 {
+            if !self.masked() {
+                self.build_adjacency();
+            }
             self.deliver_messages();
         }
         if proximity || ground {
@@ -589,13 +615,19 @@ impl World {
     /// Per robot: heading trigonometry, ray directions, cleared hits and packets.
     fn prepare(&mut self) {
         for i in 0..self.len() {
-            let (s, c) = self.sin_cos(i);
-            // The ray directions depend on the heading only: kept while it does not change.
-            if self.rays_of[i].to_bits() != self.theta[i].to_bits() || self.theta[i].is_nan() {
-                for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
-                    self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+            let t = self.theta[i].to_bits();
+            // The trigonometry and the ray directions depend on the heading only: kept while
+            // it does not change, which for most robots of a tick is checked here without
+            // a call.
+            let rays_stale = self.rays_of[i].to_bits() != t || self.theta[i].is_nan();
+            if rays_stale || self.trig_of[i].to_bits() != t {
+                let (s, c) = self.sin_cos(i);
+                if rays_stale {
+                    for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
+                        self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+                    }
+                    self.rays_of[i] = self.theta[i];
                 }
-                self.rays_of[i] = self.theta[i];
             }
             let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
             self.moved[i] = pose != self.sensed_pose[i];
@@ -644,55 +676,78 @@ impl World {
     /// 85 %, so most candidates never reach the occlusion test) and proximity hits.
     /// Without reception the pass shrinks to the proximity reach (or the contact
     /// candidates); the grid visits the same pairs in the same order, so the contact list
-    /// is the same.
+    /// is the same. The work is done inside the grid's scan, so no list of the pairs is
+    /// built except, above [`MASK_ROBOTS`] robots, for the adjacency lists.
     fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
         self.near_pairs.clear();
-        self.rab.clear();
+        self.rab_len = 0;
         self.reach_pairs.clear();
-        let lim = if messages {
-            OCCLUDER_REACH
-        } else if proximity {
-            PROX_REACH.max(NEAR)
-        } else {
-            NEAR
-        };
         std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
         self.prox_pairs.clear();
-        self.grid
-            .pairs_within(&self.x, &self.y, lim, &mut self.reach_pairs);
+        let (x, y) = (&self.x, &self.y);
+        let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
         if !messages {
-            for &(i, j, d2) in &self.reach_pairs {
+            let lim = if proximity {
+                PROX_REACH.max(NEAR)
+            } else {
+                NEAR
+            };
+            self.grid.for_each_pair(x, y, lim, move |i, j, d2| {
                 if d2 < NEAR * NEAR {
-                    self.near_pairs.push((i, j));
+                    near.push((i, j));
                 }
                 if proximity && d2 < PROX_REACH * PROX_REACH {
-                    self.prox_pairs.push((i, j));
+                    prox.push((i, j));
                 }
-            }
+            });
             return;
         }
         let (key, th) = (self.loss_key, self.loss_threshold);
-        for pair in self.reach_pairs.iter_mut() {
-            let (i, j, d2) = *pair;
-            let d = d2.sqrt();
-            pair.2 = d;
-            if d < NEAR {
-                self.near_pairs.push((i, j));
-            }
-            if d >= RAB_RANGE {
-                continue;
-            }
-            let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
-            if !i_to_j {
-                self.rab.push((j, i, d));
-            }
-            if !j_to_i {
-                self.rab.push((i, j, d));
-            }
-            if proximity && d < PROX_REACH {
-                self.prox_pairs.push((i, j));
+        let n = x.len();
+        let masked = n <= MASK_ROBOTS;
+        let masks = &mut *self.near_mask;
+        if masked {
+            masks[..n].fill(0);
+            for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
+                *xy = (x[k], y[k]);
             }
         }
+        let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
+        let mut survivors = 0;
+        let kept = &mut survivors;
+        // The distance tests on d² (exactly the tests on d, see `sqrt_below`): the square
+        // root is taken only for the pairs within range or listed.
+        let [near2, range2, prox2] = [NEAR, RAB_RANGE, PROX_REACH].map(sqrt_below);
+        self.grid
+            .for_each_pair_inlined(x, y, OCCLUDER_REACH, move |i, j, d2| {
+                if masked {
+                    let (i, j) = (i as usize & 63, j as usize & 63);
+                    masks[i] |= 1 << j;
+                    masks[j] |= 1 << i;
+                } else {
+                    reach.push((i, j, d2.sqrt()));
+                }
+                if d2 < near2 {
+                    near.push((i, j));
+                }
+                if d2 >= range2 {
+                    return;
+                }
+                let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
+                // Both messages are written and only the survivors counted: a loss of
+                // 85 % as a branch would be mispredicted about once in six.
+                if rab.len() < *kept + 2 {
+                    rab.resize((*kept + 2).max(2 * rab.len()), (0, 0));
+                }
+                rab[*kept] = (j, i);
+                *kept += usize::from(!i_to_j);
+                rab[*kept] = (i, j);
+                *kept += usize::from(!j_to_i);
+                if proximity && d2 < prox2 {
+                    prox.push((i, j));
+                }
+            });
+        self.rab_len = survivors;
     }
 
     /// Proximity hits on the walls, only for robots whose rays can reach them (and that
@@ -767,13 +822,17 @@ impl World {
 
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
-        for &(r, s, d) in &self.rab {
+        for m in 0..self.rab_len {
+            let (r, s) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
+            let dx = self.x[s] - self.x[r];
+            let dy = self.y[s] - self.y[r];
+            // The grid's d² of the pair, bit for bit: it squares the same differences, up
+            // to a sign.
+            let d = (dx * dx + dy * dy).sqrt();
             if self.occluded(s, r, d) {
                 continue;
             }
-            let dx = self.x[s] - self.x[r];
-            let dy = self.y[s] - self.y[r];
             let (c, sn) = (self.cos[r], self.sin[r]);
             let lx = c * dx + sn * dy;
             let ly = -sn * dx + c * dy;
@@ -849,9 +908,17 @@ impl World {
         self.ground_valid = ground;
     }
 
+    /// Whether the occluder candidates are kept as neighbour masks (else as CSR lists).
+    fn masked(&self) -> bool {
+        self.len() <= MASK_ROBOTS
+    }
+
     /// Whether another robot's body blocks the line from sender `s` to receiver `r`, `d`
     /// apart. Walls never do: the arena is convex and both centres lie inside it.
-    fn occluded(&self, s: usize, r: usize, d: f64) -> bool {
+    fn occluded(&mut self, s: usize, r: usize, d: f64) -> bool {
+        if self.masked() {
+            return self.occluded_masked(s, r);
+        }
         let (ax, ay) = (self.x[s], self.y[s]);
         let (bx, by) = (self.x[r], self.y[r]);
         let (ex, ey) = (bx - ax, by - ay);
@@ -896,6 +963,70 @@ impl World {
         false
     }
 
+    /// [`World::occluded`] for swarms up to [`MASK_ROBOTS`], from the neighbour masks.
+    ///
+    /// A disc that meets the segment at parameter t ∈ (0, 1) has its centre within
+    /// r + t·d of s and r + (1 − t)·d of r, so within occluder reach of both ends: only the
+    /// common neighbours of s and r are tested (s and r themselves are not in the
+    /// intersection). The distance filter of the list form is implied by the dot-product
+    /// filter with a margin of at least min(t, 1 − t)·d, which for non-overlapping robots
+    /// is over a radius, so both forms test the same robots exactly and agree bit for bit.
+    ///
+    /// The robot that blocked the message from s to r the last time it was tested is
+    /// tried first: most of a swarm stands still from one tick to the next, so it usually
+    /// still blocks, and the answer (whether any common neighbour blocks) is the same
+    /// whichever blocker is found.
+    fn occluded_masked(&mut self, s: usize, r: usize) -> bool {
+        let (ax, ay) = (self.x[s], self.y[s]);
+        let (bx, by) = (self.x[r], self.y[r]);
+        let (ex, ey) = (bx - ax, by - ay);
+        let len2 = ex * ex + ey * ey;
+        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        let far = rr * len2 * (1.0 + 1e-6);
+        let xy = &self.mask_xy;
+        // The conservative filter (see `occluded`), as 0 or 1 without a branch.
+        let passes = |k: usize| {
+            let (cx, cy) = xy[k & 63];
+            let (ux, uy) = (cx - ax, cy - ay);
+            let dot = ux * ex + uy * ey;
+            let cross = ux * ey - uy * ex;
+            u64::from(dot > 0.0) & u64::from(dot < len2) & u64::from(cross * cross < far)
+        };
+        let blocks = |k: usize| {
+            let (cx, cy) = xy[k & 63];
+            let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
+            if t <= 0.0 || t >= 1.0 {
+                return false;
+            }
+            let px = ax + t * ex - cx;
+            let py = ay + t * ey - cy;
+            px * px + py * py < rr
+        };
+        let common = self.near_mask[s & 63] & self.near_mask[r & 63];
+        let last = &mut self.last_blocker[s & 63][r & 63];
+        let hint = usize::from(*last) & 63;
+        if (common >> hint) & 1 == 1 && passes(hint) == 1 && blocks(hint) {
+            return true;
+        }
+        // The filter's outcomes are unpredictable: they are collected as a mask without a
+        // branch (over all robots, a plain loop; then kept for the common neighbours), and
+        // only the few robots that pass it take the exact test.
+        let mut candidates = 0;
+        for k in 0..self.x.len().min(MASK_ROBOTS) {
+            candidates |= passes(k) << k;
+        }
+        candidates &= common;
+        while candidates != 0 {
+            let k = candidates.trailing_zeros() as usize & 63;
+            candidates &= candidates - 1;
+            if blocks(k) {
+                *last = k as u8;
+                return true;
+            }
+        }
+        false
+    }
+
     /// True when no two robots overlap and every robot lies inside the arena (within
     /// [`OVERLAP_TOL`]). Quadratic: for tests.
     pub fn valid(&self) -> bool {
@@ -917,6 +1048,21 @@ impl World {
     }
 }
 
+/// The least `t` with `t.sqrt() >= c` (c > 0): IEEE square roots are correctly rounded,
+/// hence monotonic, so `d2 < sqrt_below(c)` is exactly `d2.sqrt() < c` for every d², NaN
+/// included (and `d2 >= sqrt_below(c)` is `d2.sqrt() >= c` for every d² but NaN), and the
+/// distance tests need no square root.
+fn sqrt_below(c: f64) -> f64 {
+    let mut t = c * c;
+    while t.sqrt() >= c {
+        t = t.next_down();
+    }
+    while t.sqrt() < c {
+        t = t.next_up();
+    }
+    t
+}
+
 #[inline]
 fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
     if level <= 0.0 {
@@ -935,21 +1081,13 @@ fn with_noise(v: f64, level: f64, u: f64) -> f64 {
 /// Draws per robot per tick: 8 proximity and 3 ground values.
 const NOISE_DRAWS: usize = 8 + 3;
 
-/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()` at once: one `fill_bytes` of 8 bytes
-/// per draw consumes the stream's 32-bit words in the same order as as many `next_u64`
-/// calls (low word first), and each u64 becomes a float as rand's `StandardUniform` does
-/// (top 53 bits × 2⁻⁵³), without the per-call buffer bookkeeping.
+/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()`: each u64 becomes a float as rand's
+/// `StandardUniform` does (top 53 bits × 2⁻⁵³). The words come from `next_u64` in
+/// registers: a `fill_bytes` into a byte buffer read back as u64 stalls on the store
+/// forwarding of the buffer's narrower stores.
 #[inline]
 fn uniforms(rng: &mut ChaCha8Rng) -> [f64; NOISE_DRAWS] {
-    let mut bytes = [0u8; 8 * NOISE_DRAWS];
-    rng.fill_bytes(&mut bytes);
-    let mut u = [0.0; NOISE_DRAWS];
-    for (u, b) in u.iter_mut().zip(bytes.chunks_exact(8)) {
-        let mut w = [0u8; 8];
-        w.copy_from_slice(b);
-        *u = (u64::from_le_bytes(w) >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-    }
-    u
+    std::array::from_fn(|_| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64))
 }
 
 /// Cast robot `i`'s 8 proximity rays (world-frame directions `rays`) at robot `j`'s body,
@@ -1115,6 +1253,25 @@ mod tests {
     }
 
     #[test]
+    fn squared_limits_are_the_distance_tests() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for c in [NEAR, RAB_RANGE, PROX_REACH, OCCLUDER_REACH, 0.3, 1.0 / 3.0] {
+            let t = sqrt_below(c);
+            // The boundary itself and its neighbours, then random squares around c².
+            let mut probes = vec![t, t.next_down(), t.next_up(), c * c, f64::NAN];
+            probes.extend((0..10_000).map(|_| c * c * rng.random_range(0.999_999..1.000_001)));
+            for d2 in probes {
+                assert_eq!(d2 < t, d2.sqrt() < c, "c {c}, d² {d2:e}");
+                if !d2.is_nan() {
+                    assert_eq!(d2 >= t, d2.sqrt() >= c, "c {c}, d² {d2:e}");
+                }
+            }
+            assert!(t.next_down().sqrt() < c && t.sqrt() >= c);
+        }
+    }
+
+    #[test]
     fn curve_matches_the_spec() {
         assert_eq!(proximity_value(0.0), 1.0);
         assert!((proximity_value(0.0186) - 0.5).abs() < 0.01);
@@ -1173,6 +1330,75 @@ mod tests {
         assert_eq!(c.len(), 1);
         // C faces −x, so B (at −x of C) is straight ahead.
         assert!(c[0].bearing.abs() < 1e-12);
+    }
+
+    /// The senders each robot hears, from the definition: within range, and no third
+    /// body within a radius of the segment's interior.
+    fn heard_by_definition(w: &World) -> Vec<Vec<u16>> {
+        let n = w.len();
+        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        (0..n)
+            .map(|r| {
+                (0..n)
+                    .filter(|&s| {
+                        let (ex, ey) = (w.x[r] - w.x[s], w.y[r] - w.y[s]);
+                        let len2 = ex * ex + ey * ey;
+                        s != r
+                            && len2.sqrt() < RAB_RANGE
+                            && !(0..n).any(|k| {
+                                let t = ((w.x[k] - w.x[s]) * ex + (w.y[k] - w.y[s]) * ey) / len2;
+                                let px = w.x[s] + t * ex - w.x[k];
+                                let py = w.y[s] + t * ey - w.y[k];
+                                t > 0.0 && t < 1.0 && px * px + py * py < rr
+                            })
+                    })
+                    .map(|s| s as u16)
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Both forms of the occluder candidates (neighbour masks up to 64 robots, CSR lists
+    /// above) deliver exactly the messages of the definition in a dense, jittered crowd.
+    #[test]
+    fn occlusion_matches_the_definition_with_masks_and_lists() {
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for (n, side) in [(40, 7), (64, 8), (100, 10)] {
+            let poses: Vec<_> = (0..n)
+                .map(|i| {
+                    let (gx, gy) = ((i % side) as f64, (i / side) as f64);
+                    let jx = rng.random_range(-0.01..0.01);
+                    let jy = rng.random_range(-0.01..0.01);
+                    (0.1 * gx - 0.45 + jx, 0.1 * gy - 0.45 + jy, 0.0)
+                })
+                .collect();
+            let mut w = world(&poses);
+            assert_eq!(w.masked(), n <= MASK_ROBOTS);
+            // The second sensing, after every third robot moved, starts from stale blocker
+            // hints.
+            for tick in 1..=2 {
+                if tick == 2 {
+                    for i in (0..n).step_by(3) {
+                        w.x[i] += rng.random_range(-0.01..0.01);
+                        w.y[i] += rng.random_range(-0.01..0.01);
+                    }
+                }
+                w.sense(tick, &grey);
+                let got: Vec<Vec<u16>> = w
+                    .sensors
+                    .iter()
+                    .map(|s| s.packets.iter().map(|p| p.sender).collect())
+                    .collect();
+                let want = heard_by_definition(&w);
+                let heard: usize = want.iter().map(Vec::len).sum();
+                assert!(
+                    heard > 3 * n && heard < n * (n - 1) / 2,
+                    "n {n}: {heard} heard"
+                );
+                assert_eq!(got, want, "n = {n}, tick {tick}");
+            }
+        }
     }
 
     #[test]
