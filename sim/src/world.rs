@@ -115,6 +115,9 @@ pub struct World {
     pub y: Vec<f64>,
     pub theta: Vec<f64>,
     /// Body velocity (m/s), persists across sub-steps and ticks (the joint's force limit).
+    /// Written only by the physics (it starts at +0 and is never −0, which the sleeping
+    /// groups of `Physics::doze` rely on for exactness): set it from outside only to
+    /// nonzero values or +0.
     pub vx: Vec<f64>,
     pub vy: Vec<f64>,
     /// Wheel speeds applied in the current tick, after noise (cm/s).
@@ -857,8 +860,8 @@ impl World {
     ///
     /// A skipped sensor still takes its noise draws: proximity and ground share the
     /// robot's stream, so the other keeps exactly the draws it would have had. With both
-    /// noise levels on, the 11 draws of a robot are taken as one 88-byte block of the
-    /// stream: the same words, in the same order, as 11 separate `random::<f64>()` calls.
+    /// noise levels on, the 11 draws of a robot are taken at once by [`uniforms`]: the same
+    /// words, in the same order, as 11 separate `random::<f64>()` calls.
     fn add_noise<F: Fn(f64, f64) -> f64 + ?Sized>(
         &mut self,
         proximity: bool,
@@ -1081,8 +1084,10 @@ fn with_noise(v: f64, level: f64, u: f64) -> f64 {
 /// Draws per robot per tick: 8 proximity and 3 ground values.
 const NOISE_DRAWS: usize = 8 + 3;
 
-/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()`: each u64 becomes a float as rand's
-/// `StandardUniform` does (top 53 bits × 2⁻⁵³). The words come from `next_u64` in
+/// [`NOISE_DRAWS`] draws of `rng.random::<f64>()`, bit for bit: that call is one
+/// `next_u64` turned into a float by rand's `StandardUniform` (top 53 bits × 2⁻⁵³), and
+/// `next_u64` takes the stream's words in order (low word first, also across a block
+/// boundary), so 11 `next_u64` calls are 11 `random::<f64>()` calls. The words stay in
 /// registers: a `fill_bytes` into a byte buffer read back as u64 stalls on the store
 /// forwarding of the buffer's narrower stores.
 #[inline]
@@ -1364,7 +1369,8 @@ mod tests {
     fn occlusion_matches_the_definition_with_masks_and_lists() {
         use rand::SeedableRng;
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        for (n, side) in [(40, 7), (64, 8), (100, 10)] {
+        // 64 is the largest swarm with masks, 65 the smallest with lists.
+        for (n, side) in [(40, 7), (64, 8), (65, 9), (100, 10)] {
             let poses: Vec<_> = (0..n)
                 .map(|i| {
                     let (gx, gy) = ((i % side) as f64, (i / side) as f64);
