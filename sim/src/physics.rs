@@ -177,6 +177,10 @@ pub(crate) struct Physics {
     pub(crate) asleep: Vec<bool>,
     /// Scratch of [`Physics::doze`]: the pairs of two robots that may sleep.
     drowsy: Vec<(u32, u32)>,
+    /// Tests only: no group ever sleeps, so a run can be compared bit for bit with the
+    /// plain solve.
+    #[cfg(test)]
+    pub(crate) insomnia: bool,
 }
 
 /// Contact candidates, as found by the first projection pass of a sub-step: the pairs
@@ -258,6 +262,10 @@ impl Physics {
     /// well. True when any pair is asleep. (The tests are negated so that a NaN wakes.)
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub(crate) fn doze(&mut self, x: &[f64], y: &[f64], pairs: &[(u32, u32)], rim: f64) -> bool {
+        #[cfg(test)]
+        if self.insomnia {
+            return false;
+        }
         let n = x.len();
         // First the robots alone (most ticks of a moving swarm end here).
         let asleep = &mut self.asleep;
@@ -813,6 +821,57 @@ mod tests {
         }
         // The impact moves both (their joints, 3 N together, then hold the 1.5 N push).
         assert!(w.x[0] > 1e-3 && w.x[1] > 0.0705 + 5e-4, "pushed: {:?}", w.x);
+    }
+
+    #[test]
+    fn sleeping_groups_change_no_bit() {
+        // A resting pair, a resting cluster of four against which a robot drives, a robot
+        // that drives into the resting pair, and two that start and stop at staggered
+        // ticks: every pose and velocity must be the same bits with and without sleep.
+        let poses = [
+            (0.0, 0.0, 0.0),
+            (0.0705, 0.0, 0.0),
+            (-0.3, 0.0, 0.0),
+            (0.5, 0.5, 0.0),
+            (0.5705, 0.5, 0.0),
+            (0.5, 0.5705, 0.0),
+            (0.5705, 0.5705, 0.0),
+            (0.3, 0.5, 0.0),
+            (-0.5, -0.5, 1.0),
+            (-0.5, -0.4, 2.0),
+        ];
+        let wheels = |t: usize| -> Vec<(f64, f64)> {
+            let go = |on: bool| if on { (12.0, 12.0) } else { (0.0, 0.0) };
+            vec![
+                (0.0, 0.0),
+                (0.0, 0.0),
+                go(t < 60),
+                (0.0, 0.0),
+                (0.0, 0.0),
+                (0.0, 0.0),
+                (0.0, 0.0),
+                go(t % 40 < 25),
+                go(t % 30 < 10),
+                (-12.0 * f64::from(u8::from(t % 20 < 5)), 12.0),
+            ]
+        };
+        let (mut a, mut b) = (world(&poses), world(&poses));
+        b.phys.insomnia = true;
+        let mut slept = 0;
+        for t in 0..200 {
+            tick(&mut a, &wheels(t));
+            tick(&mut b, &wheels(t));
+            slept += usize::from(a.phys.asleep.iter().any(|&s| s));
+            let bits = |w: &World| -> Vec<u64> {
+                [&w.x, &w.y, &w.theta, &w.vx, &w.vy]
+                    .iter()
+                    .flat_map(|v| v.iter().map(|f| f.to_bits()))
+                    .collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "tick {t}");
+            assert!(a.valid());
+        }
+        assert!(slept > 50, "groups slept in only {slept} ticks");
     }
 
     #[test]

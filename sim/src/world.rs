@@ -191,7 +191,7 @@ pub struct World {
     /// This tick's target velocity (world frame) and turning rate per robot.
     targets: Vec<(f64, f64, f64)>,
     /// Angular velocities, joint and contact impulses of the contact solver.
-    phys: Physics,
+    pub(crate) phys: Physics,
     bad: Vec<bool>,
     sensor_rng: Vec<ChaCha8Rng>,
     wheel_rng: Vec<ChaCha8Rng>,
