@@ -115,8 +115,15 @@ fn table_and_summary() {
         text.contains("pseudo-reality noise, automode profile"),
         "{text}"
     );
-    for word in ["mean", "median", "sd", "min", "max", "wall"] {
-        assert!(text.contains(word), "missing {word}: {text}");
+    let summary = text
+        .lines()
+        .find(|l| l.starts_with("runs "))
+        .unwrap_or_else(|| panic!("no summary line: {text}"));
+    for word in ["mean", "se", "median", "sd", "min", "max", "wall"] {
+        assert!(
+            summary.contains(&format!("  {word} ")),
+            "missing {word}: {summary}"
+        );
     }
     assert_eq!(
         text.lines()

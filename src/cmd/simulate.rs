@@ -201,9 +201,10 @@ pub fn run(args: Args) -> u8 {
     let s = summary(&v);
     let _ = writeln!(
         out,
-        "runs {}  mean {:.1}  median {:.1}  sd {:.1}  min {:.1}  max {:.1}  wall {:.3} s",
+        "runs {}  mean {:.1}  se {:.1}  median {:.1}  sd {:.1}  min {:.1}  max {:.1}  wall {:.3} s",
         v.len(),
         s.mean,
+        s.se,
         s.median,
         s.sd,
         s.min,
@@ -216,14 +217,17 @@ pub fn run(args: Args) -> u8 {
 /// The score summary `simulate` and `watch` print.
 pub(crate) struct Summary {
     pub mean: f64,
+    /// Standard error of the mean, sd/√n: what two trees' means must differ by, in a few
+    /// multiples, before a comparison means anything (0 for one run).
+    pub se: f64,
     pub median: f64,
     pub sd: f64,
     pub min: f64,
     pub max: f64,
 }
 
-/// Mean, median, sample standard deviation (0 for one run), min and max of a non-empty
-/// list of objectives.
+/// Mean, its standard error, median, sample standard deviation (0 for one run), min and
+/// max of a non-empty list of objectives.
 pub(crate) fn summary(v: &[f64]) -> Summary {
     let n = v.len() as f64;
     let mean = v.iter().sum::<f64>() / n;
@@ -242,6 +246,7 @@ pub(crate) fn summary(v: &[f64]) -> Summary {
     };
     Summary {
         mean,
+        se: sd / n.sqrt(),
         median,
         sd,
         min: s[0],
@@ -270,8 +275,9 @@ mod tests {
         assert_eq!(s.mean, 2.5);
         assert_eq!(s.median, 2.5);
         assert!((s.sd - 1.290_994_448_735_805_6).abs() < 1e-12);
+        assert!((s.se - 1.290_994_448_735_805_6 / 2.0).abs() < 1e-12);
         assert_eq!((s.min, s.max), (1.0, 4.0));
         let s = summary(&[7.0]);
-        assert_eq!((s.mean, s.median, s.sd), (7.0, 7.0, 0.0));
+        assert_eq!((s.mean, s.median, s.sd, s.se), (7.0, 7.0, 0.0, 0.0));
     }
 }

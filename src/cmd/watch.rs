@@ -154,10 +154,15 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
         }
     }
     let super::simulate::Summary {
-        mean, sd, min, max, ..
+        mean,
+        se,
+        sd,
+        min,
+        max,
+        ..
     } = super::simulate::summary(&scores);
     println!(
-        "[{n}] {name}: {} on {} runs: mean {mean:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
+        "[{n}] {name}: {} on {} runs: mean {mean:.1} se {se:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
         cfg.mission.name(),
         scores.len(),
         start.elapsed().as_secs_f64()
