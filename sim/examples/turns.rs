@@ -6,6 +6,7 @@
 //! tick after the previous turn ended (re-detections), what was nearest when they started
 //! (a wall or a robot), the mean turn length, and the shares of robot-ticks spent turning,
 //! touching a wall and touching a robot (gap under 1 mm).
+#![allow(clippy::needless_range_loop)]
 use bt_runtime::{Actuators, Interpreter, Profile, Program};
 use swarm_sim::{simulate, MissionKind, Observer, RunConfig, TreeController, World};
 
