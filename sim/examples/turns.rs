@@ -7,8 +7,10 @@
 //! (a wall or a robot), the mean turn length, and the shares of robot-ticks spent turning,
 //! touching a wall and touching a robot (gap under 1 mm).
 #![allow(clippy::needless_range_loop)]
-use bt_runtime::{Actuators, Interpreter, Profile, Program};
-use swarm_sim::{simulate, MissionKind, Observer, RunConfig, TreeController, World};
+#[path = "common/args.rs"]
+mod args;
+use bt_runtime::{Actuators, Interpreter, Program};
+use swarm_sim::{simulate, Observer, RunConfig, TreeController, World};
 
 /// Gap (m) under which a robot counts as touching.
 const TOUCH: f64 = 0.001;
@@ -73,22 +75,11 @@ impl Observer for Turns {
 }
 
 fn main() {
-    let a: Vec<String> = std::env::args().collect();
-    let (Some(text), Some(mission), Some(profile)) = (a.get(1), a.get(2), a.get(3)) else {
-        eprintln!("usage: turns 'TREE' mission profile runs");
-        return;
-    };
-    let Ok(tree) = bt_grammar::parse_and_check(text) else {
-        eprintln!("bad tree");
-        return;
-    };
-    let (Some(mission), Some(profile)) =
-        (MissionKind::from_name(mission), Profile::from_name(profile))
+    let Some((tree, mission, profile, runs)) =
+        args::tree_mission_profile("turns 'TREE' mission profile runs", 10)
     else {
-        eprintln!("unknown mission or profile");
         return;
     };
-    let runs: u64 = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(10);
     let program = Program::new(&tree, profile);
     let mut t = Turns::default();
     for s in 1..=runs {
