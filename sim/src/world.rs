@@ -687,6 +687,7 @@ impl World {
         self.reach_pairs.clear();
         std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
         self.prox_pairs.clear();
+        let masked = self.masked();
         let (x, y) = (&self.x, &self.y);
         let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
         if !messages {
@@ -707,7 +708,6 @@ impl World {
         }
         let (key, th) = (self.loss_key, self.loss_threshold);
         let n = x.len();
-        let masked = n <= MASK_ROBOTS;
         let masks = &mut *self.near_mask;
         if masked {
             masks[..n].fill(0);
@@ -922,48 +922,13 @@ impl World {
         if self.masked() {
             return self.occluded_masked(s, r);
         }
-        let (ax, ay) = (self.x[s], self.y[s]);
-        let (bx, by) = (self.x[r], self.y[r]);
-        let (ex, ey) = (bx - ax, by - ay);
-        let len2 = ex * ex + ey * ey;
-        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
+        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
         let reach = d + ROBOT_RADIUS;
         let nb = &self.adj[self.adj_start[r] as usize..self.adj_start[r + 1] as usize];
-        // The exact test divides, and its branches are unpredictable: a branch-free
-        // conservative filter first (no division), the exact test only for the few robots
-        // it passes. It rejects a robot only if the exact test would: one not nearer than
-        // the sender plus a radius, one whose projection falls outside the segment (dot ≤ 0
-        // is t ≤ 0, dot ≥ len2 gives t ≥ 1), or one whose squared distance to the line
-        // (cross² / len2) exceeds r² by a relative 10⁻⁶, far more than the rounding of
-        // either form (≈ 10⁻¹³ at arena scale).
-        let far = rr * len2 * (1.0 + 1e-6);
-        // The sender itself needs no test of its own: its t is 0.
-        for &Neighbour {
-            d: dk,
-            x: cx,
-            y: cy,
-        } in nb
-        {
-            let (ux, uy) = (cx - ax, cy - ay);
-            let dot = ux * ex + uy * ey;
-            let cross = ux * ey - uy * ex;
-            let candidate = (dk < reach) & (dot > 0.0) & (dot < len2) & (cross * cross < far);
-            if !candidate {
-                continue;
-            }
-            // A disc whose closest point on the segment is an end point touches neither
-            // end's body, so it cannot reach the segment either.
-            let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
-            if t <= 0.0 || t >= 1.0 {
-                continue;
-            }
-            let px = ax + t * ex - cx;
-            let py = ay + t * ey - cy;
-            if px * px + py * py < rr {
-                return true;
-            }
-        }
-        false
+        // The sender itself needs no test of its own: its t is 0. The filter also rejects a
+        // robot not nearer than the sender plus a radius.
+        nb.iter()
+            .any(|n| (n.d < reach) & sight.may_block(n.x, n.y) && sight.blocks(n.x, n.y))
     }
 
     /// [`World::occluded`] for swarms up to [`MASK_ROBOTS`], from the neighbour masks.
@@ -980,35 +945,20 @@ impl World {
     /// still blocks, and the answer (whether any common neighbour blocks) is the same
     /// whichever blocker is found.
     fn occluded_masked(&mut self, s: usize, r: usize) -> bool {
-        let (ax, ay) = (self.x[s], self.y[s]);
-        let (bx, by) = (self.x[r], self.y[r]);
-        let (ex, ey) = (bx - ax, by - ay);
-        let len2 = ex * ex + ey * ey;
-        let rr = ROBOT_RADIUS * ROBOT_RADIUS;
-        let far = rr * len2 * (1.0 + 1e-6);
+        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
         let xy = &self.mask_xy;
-        // The conservative filter (see `occluded`), as 0 or 1 without a branch.
         let passes = |k: usize| {
             let (cx, cy) = xy[k & 63];
-            let (ux, uy) = (cx - ax, cy - ay);
-            let dot = ux * ex + uy * ey;
-            let cross = ux * ey - uy * ex;
-            u64::from(dot > 0.0) & u64::from(dot < len2) & u64::from(cross * cross < far)
+            sight.may_block(cx, cy)
         };
         let blocks = |k: usize| {
             let (cx, cy) = xy[k & 63];
-            let t = ((cx - ax) * ex + (cy - ay) * ey) / len2;
-            if t <= 0.0 || t >= 1.0 {
-                return false;
-            }
-            let px = ax + t * ex - cx;
-            let py = ay + t * ey - cy;
-            px * px + py * py < rr
+            sight.blocks(cx, cy)
         };
         let common = self.near_mask[s & 63] & self.near_mask[r & 63];
         let last = &mut self.last_blocker[s & 63][r & 63];
         let hint = usize::from(*last) & 63;
-        if (common >> hint) & 1 == 1 && passes(hint) == 1 && blocks(hint) {
+        if (common >> hint) & 1 == 1 && passes(hint) && blocks(hint) {
             return true;
         }
         // The filter's outcomes are unpredictable: they are collected as a mask without a
@@ -1016,7 +966,7 @@ impl World {
         // only the few robots that pass it take the exact test.
         let mut candidates = 0;
         for k in 0..self.x.len().min(MASK_ROBOTS) {
-            candidates |= passes(k) << k;
+            candidates |= u64::from(passes(k)) << k;
         }
         candidates &= common;
         while candidates != 0 {
@@ -1048,6 +998,62 @@ impl World {
             }
         }
         true
+    }
+}
+
+/// The line of sight from a sender at `a` to a receiver at `a + e`, and the two tests of
+/// whether a robot centred at `c` blocks it, shared by both forms of the occlusion test.
+#[derive(Clone, Copy)]
+struct Sight {
+    ax: f64,
+    ay: f64,
+    ex: f64,
+    ey: f64,
+    len2: f64,
+    /// r² · |e|² with a relative margin of 10⁻⁶ (see [`Sight::may_block`]).
+    far: f64,
+}
+
+impl Sight {
+    #[inline]
+    fn new(ax: f64, ay: f64, bx: f64, by: f64) -> Sight {
+        let (ex, ey) = (bx - ax, by - ay);
+        let len2 = ex * ex + ey * ey;
+        Sight {
+            ax,
+            ay,
+            ex,
+            ey,
+            len2,
+            far: ROBOT_RADIUS * ROBOT_RADIUS * len2 * (1.0 + 1e-6),
+        }
+    }
+
+    /// The conservative filter, without a division or a branch (the exact test divides,
+    /// and its branches are unpredictable): false only if [`Sight::blocks`] is — for a
+    /// robot whose projection falls outside the segment (dot ≤ 0 is t ≤ 0, dot ≥ |e|²
+    /// gives t ≥ 1), or whose squared distance to the line (cross² / |e|²) exceeds r² by a
+    /// relative 10⁻⁶, far more than the rounding of either form (≈ 10⁻¹³ at arena scale).
+    #[inline]
+    fn may_block(&self, cx: f64, cy: f64) -> bool {
+        let (ux, uy) = (cx - self.ax, cy - self.ay);
+        let dot = ux * self.ex + uy * self.ey;
+        let cross = ux * self.ey - uy * self.ex;
+        (dot > 0.0) & (dot < self.len2) & (cross * cross < self.far)
+    }
+
+    /// The exact test: the disc of radius r at `c` meets the open segment. A disc whose
+    /// closest point on the segment is an end point touches neither end's body, so it
+    /// cannot reach the segment either.
+    #[inline]
+    fn blocks(&self, cx: f64, cy: f64) -> bool {
+        let t = ((cx - self.ax) * self.ex + (cy - self.ay) * self.ey) / self.len2;
+        if t <= 0.0 || t >= 1.0 {
+            return false;
+        }
+        let px = self.ax + t * self.ex - cx;
+        let py = self.ay + t * self.ey - cy;
+        px * px + py * py < ROBOT_RADIUS * ROBOT_RADIUS
     }
 }
 
