@@ -97,6 +97,25 @@ pub fn ray_disc(
 /// robot (two bit operations per pair to build); larger ones as CSR adjacency lists.
 const MASK_ROBOTS: usize = 64;
 
+/// How many sensings a pair's last test is remembered: a message survives the loss
+/// draw at 15 % of the sensings, so 0.85³² ≈ 0.5 % of its tests come later than that and
+/// are done afresh.
+const MEMO_SENSINGS: usize = 32;
+
+/// What the last occlusion test of one directed pair (sender, receiver) found, for
+/// swarms up to [`MASK_ROBOTS`]: kept while sender and receiver stand still.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairMemo {
+    /// Whether `sensing` is set (false before the pair's first test).
+    valid: bool,
+    /// The sensing (count of [`World::sense`] calls) of the test.
+    sensing: u32,
+    blocked: bool,
+    /// The packet's range and bearing, NaN if not computed (blocked at the test).
+    range_cm: f64,
+    bearing: f64,
+}
+
 /// A robot within occluder reach of another: centre distance and position, stored with
 /// the adjacency so the occlusion scan reads one contiguous run.
 #[derive(Clone, Copy, Debug, Default)]
@@ -151,6 +170,16 @@ pub struct World {
     /// `last_blocker[s][r]`: the robot found blocking the message from s to r at its last
     /// occlusion test (a hint, tried first; 0 before any).
     last_blocker: Box<[[u8; MASK_ROBOTS]; MASK_ROBOTS]>,
+    /// For swarms up to [`MASK_ROBOTS`]: the last test of each directed pair
+    /// (`memo[s * n + r]`), and which robots moved at each of the last [`MEMO_SENSINGS`]
+    /// sensings (`moved_at[sensing % MEMO_SENSINGS]`, bit k for robot k) and within the last a sensings
+    /// (`moved_within[a]`). A message between two robots that have not moved since its
+    /// last test has the same range and bearing, and is blocked now only if a robot that
+    /// moved since blocks it, or if it was blocked then (the blocker hint tests that).
+    memo: Vec<PairMemo>,
+    sensings: u32,
+    moved_at: [u64; MEMO_SENSINGS],
+    moved_within: [u64; MEMO_SENSINGS],
     adj_start: Vec<u32>,
     /// Scratch of the adjacency's counting sort.
     adj_fill: Vec<u32>,
@@ -226,6 +255,14 @@ impl World {
             near_mask: Box::new([0; MASK_ROBOTS]),
             mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
             last_blocker: Box::new([[0; MASK_ROBOTS]; MASK_ROBOTS]),
+            memo: if n <= MASK_ROBOTS {
+                vec![PairMemo::default(); n * n]
+            } else {
+                Vec::new()
+            },
+            sensings: 0,
+            moved_at: [0; MEMO_SENSINGS],
+            moved_within: [0; MEMO_SENSINGS],
             adj_start: vec![0; n + 1],
             adj_fill: Vec::new(),
             adj: Vec::new(),
@@ -617,6 +654,7 @@ impl World {
 
     /// Per robot: heading trigonometry, ray directions, cleared hits and packets.
     fn prepare(&mut self) {
+        let mut moved = 0;
         for i in 0..self.len() {
             let t = self.theta[i].to_bits();
             // The trigonometry and the ray directions depend on the heading only: kept while
@@ -634,8 +672,19 @@ impl World {
             }
             let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
             self.moved[i] = pose != self.sensed_pose[i];
+            moved |= u64::from(self.moved[i]) << (i & 63);
             self.sensed_pose[i] = pose;
             self.sensors[i].packets.clear();
+        }
+        if self.masked() {
+            self.sensings = self.sensings.wrapping_add(1);
+            let now = self.sensings;
+            self.moved_at[now as usize % MEMO_SENSINGS] = moved;
+            self.moved_within[0] = 0;
+            for a in 1..MEMO_SENSINGS {
+                let at = now.wrapping_sub(a as u32 - 1) as usize % MEMO_SENSINGS;
+                self.moved_within[a] = self.moved_within[a - 1] | self.moved_at[at];
+            }
         }
     }
 
@@ -825,9 +874,14 @@ impl World {
 
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
+        let n = self.len();
         for m in 0..self.rab_len {
             let (r, s) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
+            if self.masked() {
+                self.deliver_masked(s, r, s * n + r);
+                continue;
+            }
             let dx = self.x[s] - self.x[r];
             let dy = self.y[s] - self.y[r];
             // The grid's d² of the pair, bit for bit: it squares the same differences, up
@@ -846,6 +900,64 @@ impl World {
                 signal: self.signal[s],
             });
         }
+        self.sort_packets();
+    }
+
+    /// [`World::deliver_messages`] of one message for swarms up to [`MASK_ROBOTS`], with
+    /// the pair's last test (see `World::memo`).
+    fn deliver_masked(&mut self, s: usize, r: usize, pair: usize) {
+        let Some(&last) = self.memo.get(pair) else {
+            return;
+        };
+        let age = self.sensings.wrapping_sub(last.sensing) as usize;
+        let moved = if last.valid && age < MEMO_SENSINGS {
+            self.moved_within[age]
+        } else {
+            u64::MAX
+        };
+        let still = moved & (1 << (s & 63) | 1 << (r & 63)) == 0;
+        let blocked = if still && !last.blocked {
+            self.moved_blocker(s, r, moved)
+        } else {
+            self.occluded_masked(s, r)
+        };
+        let (mut range_cm, mut bearing) = (f64::NAN, f64::NAN);
+        if !blocked {
+            if still && !last.bearing.is_nan() {
+                (range_cm, bearing) = (last.range_cm, last.bearing);
+            } else {
+                (range_cm, bearing) = self.range_bearing(s, r);
+            }
+            self.sensors[r].packets.push(RabPacket {
+                sender: s as u16,
+                range_cm,
+                bearing,
+                signal: self.signal[s],
+            });
+        }
+        self.memo[pair] = PairMemo {
+            valid: true,
+            sensing: self.sensings,
+            blocked,
+            range_cm,
+            bearing,
+        };
+    }
+
+    /// Range (cm) and bearing (receiver frame) of the message from `s` to `r`.
+    #[inline]
+    fn range_bearing(&self, s: usize, r: usize) -> (f64, f64) {
+        let dx = self.x[s] - self.x[r];
+        let dy = self.y[s] - self.y[r];
+        let d = (dx * dx + dy * dy).sqrt();
+        let (c, sn) = (self.cos[r], self.sin[r]);
+        let lx = c * dx + sn * dy;
+        let ly = -sn * dx + c * dy;
+        (100.0 * d - 2.0 * 100.0 * ROBOT_RADIUS, ly.atan2(lx))
+    }
+
+    /// Each receiver's packets in sender order.
+    fn sort_packets(&mut self) {
         for s in &mut self.sensors {
             if s.packets.len() > 1 {
                 s.packets.sort_unstable_by_key(|p| p.sender);
@@ -974,6 +1086,24 @@ impl World {
             candidates &= candidates - 1;
             if blocks(k) {
                 *last = k as u8;
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether one of the robots in `moved` blocks the message from `s` to `r` (masked
+    /// form): when no robot was blocking it at its last test and neither end has moved
+    /// since, only a robot that moved since can block it now.
+    fn moved_blocker(&mut self, s: usize, r: usize, moved: u64) -> bool {
+        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
+        let mut candidates = self.near_mask[s & 63] & self.near_mask[r & 63] & moved;
+        while candidates != 0 {
+            let k = candidates.trailing_zeros() as usize & 63;
+            candidates &= candidates - 1;
+            let (cx, cy) = self.mask_xy[k];
+            if sight.may_block(cx, cy) && sight.blocks(cx, cy) {
+                self.last_blocker[s & 63][r & 63] = k as u8;
                 return true;
             }
         }
@@ -1387,11 +1517,13 @@ mod tests {
                 .collect();
             let mut w = world(&poses);
             assert_eq!(w.masked(), n <= MASK_ROBOTS);
-            // The second sensing, after every third robot moved, starts from stale blocker
-            // hints.
-            for tick in 1..=2 {
-                if tick == 2 {
-                    for i in (0..n).step_by(3) {
+            // The later sensings, after every third (then no, then every fifth) robot moved,
+            // start from stale blocker hints and remembered tests of the pairs that stood
+            // still.
+            for tick in 1..=4 {
+                let step = [0, 3, 0, 5][tick as usize - 1];
+                if step > 0 {
+                    for i in (0..n).step_by(step) {
                         w.x[i] += rng.random_range(-0.01..0.01);
                         w.y[i] += rng.random_range(-0.01..0.01);
                     }
@@ -1410,6 +1542,14 @@ mod tests {
                 );
                 assert_eq!(got, want, "n = {n}, tick {tick}");
             }
+            // The remembered ranges and bearings are the ones a fresh world computes.
+            let poses: Vec<_> = (0..n).map(|i| (w.x[i], w.y[i], w.theta[i])).collect();
+            let mut fresh = world(&poses);
+            fresh.sense(4, &grey);
+            let packets = |w: &World| -> Vec<RabPacket> {
+                w.sensors.iter().flat_map(|s| s.packets.clone()).collect()
+            };
+            assert_eq!(packets(&w), packets(&fresh), "n = {n}");
         }
     }
 
