@@ -181,6 +181,10 @@ pub struct View {
     /// `messages[first_live..]`.
     messages: Vec<Message>,
     first_live: usize,
+    /// Per sender id, the last bearing received from it (bits) and its unit vector: a
+    /// sender that stood still relative to the robot sends the same bearing again, whose
+    /// unit needs no new `sin_cos`.
+    units: Vec<(u64, Vec2)>,
     clock: u32,
 }
 
@@ -207,6 +211,7 @@ impl View {
             neighbours: 0,
             messages: Vec::with_capacity(128),
             first_live: 0,
+            units: Vec::new(),
             clock: 0,
         }
     }
@@ -233,13 +238,14 @@ impl View {
             if seen {
                 continue;
             }
+            let unit = self.unit(p.sender, p.bearing);
             self.messages.push(Message {
                 stamp: self.clock,
                 sender: p.sender,
                 range_cm: p.range_cm,
                 bearing: p.bearing,
                 signal: p.signal,
-                unit: Vec2::polar(1.0, p.bearing),
+                unit,
                 weight: 1.0 / (1.0 + p.range_cm),
             });
         }
@@ -256,6 +262,20 @@ impl View {
             self.messages.drain(..self.first_live);
             self.first_live = 0;
         }
+    }
+
+    /// `Vec2::polar(1.0, bearing)`, remembered per sender.
+    fn unit(&mut self, sender: u16, bearing: f64) -> Vec2 {
+        let k = usize::from(sender);
+        if k >= self.units.len() {
+            self.units
+                .resize(k + 1, (0.0f64.to_bits(), Vec2::polar(1.0, 0.0)));
+        }
+        let slot = &mut self.units[k];
+        if slot.0 != bearing.to_bits() {
+            *slot = (bearing.to_bits(), Vec2::polar(1.0, bearing));
+        }
+        slot.1
     }
 
     fn push_ground(&mut self, triple: [f64; GROUND_SENSORS]) {
@@ -428,6 +448,27 @@ mod tests {
         RawSensors {
             ground: [v; 3],
             ..RawSensors::default()
+        }
+    }
+
+    /// The units remembered per sender are the units of the bearings received, whether a
+    /// sender repeats its bearing, changes it or is heard for the first time.
+    #[test]
+    fn remembered_units_are_the_bearings_units() {
+        let mut view = View::new(&Profile::paper());
+        for bearings in [[0.3, -2.0], [0.3, 1.0], [0.0, 1.0], [-0.7, 1.0]] {
+            let sensors = RawSensors {
+                packets: vec![
+                    packet(5, 10.0, bearings[0], 1),
+                    packet(2, 10.0, bearings[1], 1),
+                ],
+                ..RawSensors::default()
+            };
+            view.update(0, &sensors);
+            let clock = view.clock();
+            for m in view.messages().filter(|m| m.stamp == clock) {
+                assert_eq!(m.unit, Vec2::polar(1.0, m.bearing));
+            }
         }
     }
 
