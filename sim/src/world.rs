@@ -755,10 +755,24 @@ impl World {
             });
             return;
         }
+        match (masked, proximity) {
+            (true, true) => self.reception_pass::<true, true>(tick),
+            (true, false) => self.reception_pass::<true, false>(tick),
+            (false, true) => self.reception_pass::<false, true>(tick),
+            (false, false) => self.reception_pass::<false, false>(tick),
+        }
+    }
+
+    /// [`World::pair_pass`] with reception, for masked or listed occluder candidates, with
+    /// or without proximity (constants: the pass's tests on them are resolved at compile
+    /// time instead of once per pair).
+    fn reception_pass<const MASKED: bool, const PROXIMITY: bool>(&mut self, tick: u32) {
+        let (x, y) = (&self.x, &self.y);
+        let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
         let (key, th) = (self.loss_key, self.loss_threshold);
         let n = x.len();
         let masks = &mut *self.near_mask;
-        if masked {
+        if MASKED {
             masks[..n].fill(0);
             for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
                 *xy = (x[k], y[k]);
@@ -772,7 +786,7 @@ impl World {
         let [near2, range2, prox2] = [NEAR, RAB_RANGE, PROX_REACH].map(sqrt_below);
         self.grid
             .for_each_pair_inlined(x, y, OCCLUDER_REACH, move |i, j, d2| {
-                if masked {
+                if MASKED {
                     let (i, j) = (i as usize & 63, j as usize & 63);
                     masks[i] |= 1 << j;
                     masks[j] |= 1 << i;
@@ -795,7 +809,7 @@ impl World {
                 *kept += usize::from(!i_to_j);
                 rab[*kept] = (i, j);
                 *kept += usize::from(!j_to_i);
-                if proximity && d2 < prox2 {
+                if PROXIMITY && d2 < prox2 {
                     prox.push((i, j));
                 }
             });
