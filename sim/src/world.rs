@@ -779,6 +779,11 @@ impl World {
             }
         }
         let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
+        // Room for both messages of every pair: at most 64 · 63 entries for masked
+        // swarms, so the pass needs no test per pair; larger swarms grow it as needed.
+        if MASKED && rab.len() < n * n.saturating_sub(1) {
+            rab.resize(n * (n - 1), (0, 0));
+        }
         let mut survivors = 0;
         let kept = &mut survivors;
         // The distance tests on d² (exactly the tests on d, see `sqrt_below`): the square
@@ -802,7 +807,7 @@ impl World {
                 let (i_to_j, j_to_i) = pair_lost(key, tick, i, j, th);
                 // Both messages are written and only the survivors counted: a loss of
                 // 85 % as a branch would be mispredicted about once in six.
-                if rab.len() < *kept + 2 {
+                if !MASKED && rab.len() < *kept + 2 {
                     rab.resize((*kept + 2).max(2 * rab.len()), (0, 0));
                 }
                 rab[*kept] = (j, i);
