@@ -137,12 +137,15 @@ struct Drive {
 }
 
 impl Drive {
-    /// A robot alone: no joint impulse to warm-start and, unless [`Drive::at_rest`], the
-    /// one iteration in which its joints converge (the drive's force limit).
+    /// A robot alone: no joint impulse to warm-start and, unless the body already goes at
+    /// the targets, the one iteration in which its joints converge (the drive's force
+    /// limit). From +0 impulses at the targets (a free robot once it got there, or one at
+    /// rest with its wheels stopped) that iteration is exactly the identity: every impulse
+    /// is +0 (+0 + c·(±0) = +0), so every velocity gets +0 added (and none is −0).
     #[inline]
     fn alone(&mut self, b: &mut Body, jmax: f64, tmax: f64) {
         (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
-        if !self.at_rest(b) {
+        if !(b.vx == self.tx && b.vy == self.ty && b.w == self.tw) {
             drive(b, self, jmax, tmax);
         }
     }
