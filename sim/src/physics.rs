@@ -683,9 +683,14 @@ fn within(v: f64, m: f64) -> f64 {
 }
 
 /// Apply a contact impulse (normal `jn`, tangential `jt`) to body a (minus) and b (plus),
-/// as chipmunk's `apply_impulses`; the offsets lie along n, so r × J = r·jt.
+/// as chipmunk's `apply_impulses`; the offsets lie along n, so r × J = r·jt. A zero
+/// impulse (most warm starts and solves: the speculative contacts that do not touch) is
+/// skipped: it would only add ±0 to velocities that are never −0, which changes no bit.
 #[inline]
 fn apply(bodies: &mut [Body], c: &Contact, jn: f64, jt: f64) {
+    if jn == 0.0 && jt == 0.0 {
+        return;
+    }
     let (tx, ty) = (-c.ny, c.nx);
     let jx = c.nx * jn + tx * jt;
     let jy = c.ny * jn + ty * jt;
