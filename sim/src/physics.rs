@@ -270,6 +270,8 @@ impl Physics {
             return false;
         }
         let n = x.len();
+        // Of length n (as `asleep` below), so that one bounds check covers them all.
+        let y = &y[..n];
         // First the robots alone (most ticks of a moving swarm end here).
         let asleep = &mut self.asleep;
         asleep.clear();
@@ -287,6 +289,7 @@ impl Physics {
         if !asleep.iter().any(|&a| a) {
             return false;
         }
+        let asleep = &mut asleep[..n];
         for c in &self.contacts {
             if !(c.jn == 0.0 && c.jt == 0.0) {
                 asleep[c.a as usize] = false;
@@ -437,6 +440,8 @@ impl Physics {
         margin: f64,
     ) {
         let n = x.len();
+        // Of length n, so that one bounds check covers both.
+        let y = &y[..n];
         let reach = contact_reach(margin);
         self.contacts.clear();
         let mut cand = std::mem::take(&mut self.cand);

@@ -488,7 +488,9 @@ impl World {
         let ca = self.arena.centre_apothem;
         // Slices, not the fields: a store through a field's buffer would make the compiler
         // reload the other fields' headers.
-        let (xs, ys) = (&mut self.x[..], &mut self.y[..]);
+        // Of one length, so that a bounds check on xs covers ys as well.
+        let xs = &mut self.x[..];
+        let ys = &mut self.y[..xs.len()];
         let mut any = false;
         for (p, &(i, j)) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
