@@ -586,15 +586,18 @@ impl Physics {
     /// changes nothing by more than [`CONVERGED`].
     /// `REST`: skip the constraints at rest ([`Contact::at_rest`], [`Drive::at_rest`]).
     fn iterate<const REST: bool>(&mut self, jmax: f64, tmax: f64) {
-        let bodies = &mut self.bodies;
+        // One body per drive and the ground: a drive's bounds check covers its body.
+        let drives = &mut self.drive[..];
+        let bodies = &mut self.bodies[..=drives.len()];
         for _ in 0..SOLVER_ITERATIONS {
             let mut any = false;
             for c in &mut self.contacts {
                 let (a, b) = (c.a as usize, c.b as usize);
-                let (ba, bb) = (bodies[a], bodies[b]);
+                let (ba, bb) = (&bodies[a], &bodies[b]);
                 if ba.version == c.seen_a && bb.version == c.seen_b {
                     continue;
                 }
+                let (ba, bb) = (*ba, *bb);
                 if REST && c.at_rest(&ba, &bb) {
                     (c.seen_a, c.seen_b) = (ba.version, bb.version);
                     continue;
@@ -625,7 +628,8 @@ impl Physics {
                 c.seen_b = bodies[b].version;
             }
             for &i in &self.active {
-                let (b, d) = (&mut bodies[i as usize], &mut self.drive[i as usize]);
+                let d = &mut drives[i as usize];
+                let b = &mut bodies[i as usize];
                 if d.seen == b.version {
                     continue;
                 }

@@ -520,12 +520,25 @@ impl World {
             xs[j] += nx * half;
             ys[j] += ny * half;
         }
+        // Within both the rim and the walls' reach: one test for most robots (none if
+        // either square is NaN, so that such a robot still gets the two tests).
+        let (rim2, ca2) = (rim * rim, ca * ca);
+        let inner = if rim2 <= ca2 {
+            rim2
+        } else if ca2 < rim2 {
+            ca2
+        } else {
+            f64::NEG_INFINITY
+        };
         for (i, (px, py)) in xs.iter_mut().zip(ys.iter_mut()).enumerate() {
             let r2 = *px * *px + *py * *py;
-            if COLLECT && !(r2 <= rim * rim) {
+            if r2 <= inner {
+                continue;
+            }
+            if COLLECT && !(r2 <= rim2) {
                 cand.rim.push(i as u32);
             }
-            if r2 <= ca * ca {
+            if r2 <= ca2 {
                 continue;
             }
             for &(nx, ny) in WALL_NORMALS.iter() {
