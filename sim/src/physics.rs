@@ -275,8 +275,8 @@ impl Physics {
         // First the robots alone (most ticks of a moving swarm end here).
         let asleep = &mut self.asleep;
         asleep.clear();
-        for i in 0..n {
-            let (b, d) = (&self.bodies[i], &self.drive[i]);
+        let robots = self.bodies.iter().zip(&self.drive);
+        for ((b, d), (&xi, &yi)) in robots.zip(x.iter().zip(y)) {
             let still = d.idle
                 && d.px == 0.0
                 && d.py == 0.0
@@ -284,7 +284,7 @@ impl Physics {
                 && b.vx == 0.0
                 && b.vy == 0.0
                 && b.w == 0.0;
-            asleep.push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
+            asleep.push(still && xi * xi + yi * yi <= rim * rim);
         }
         if !asleep.iter().any(|&a| a) {
             return false;
@@ -363,17 +363,17 @@ impl Physics {
             }
             return;
         }
-        // Version 1 marks the robots in contact (the ground keeps 0); nothing else reads
-        // the versions of the others, whose drive is solved once below.
+        // Version 1 marks the robots in contact (the ground, marked with them to spare a
+        // test per contact, is reset to 0); nothing else reads the versions of the
+        // others, whose drive is solved once below.
         for b in &mut self.bodies[..n] {
             b.version = 0;
         }
         for c in &self.contacts {
             self.bodies[c.a as usize].version = 1;
-            if (c.b as usize) < n {
-                self.bodies[c.b as usize].version = 1;
-            }
+            self.bodies[c.b as usize].version = 1;
         }
+        self.bodies[n].version = 0;
         self.warm_start(same_pairs);
         self.active.clear();
         let mut resting = false;
