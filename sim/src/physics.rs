@@ -276,7 +276,7 @@ impl Physics {
         let asleep = &mut self.asleep;
         asleep.clear();
         let robots = self.bodies.iter().zip(&self.drive);
-        for ((b, d), (&xi, &yi)) in robots.zip(x.iter().zip(y)) {
+        asleep.extend(robots.zip(x.iter().zip(y)).map(|((b, d), (&xi, &yi))| {
             let still = d.idle
                 && d.px == 0.0
                 && d.py == 0.0
@@ -284,8 +284,8 @@ impl Physics {
                 && b.vx == 0.0
                 && b.vy == 0.0
                 && b.w == 0.0;
-            asleep.push(still && xi * xi + yi * yi <= rim * rim);
-        }
+            still && xi * xi + yi * yi <= rim * rim
+        }));
         if !asleep.iter().any(|&a| a) {
             return false;
         }
