@@ -137,12 +137,15 @@ struct Drive {
 }
 
 impl Drive {
-    /// A robot alone: no joint impulse to warm-start and, unless [`Drive::at_rest`], the
-    /// one iteration in which its joints converge (the drive's force limit).
+    /// A robot alone: no joint impulse to warm-start and, unless the body already goes at
+    /// the targets, the one iteration in which its joints converge (the drive's force
+    /// limit). From +0 impulses at the targets (a free robot once it got there, or one at
+    /// rest with its wheels stopped) that iteration is exactly the identity: every impulse
+    /// is +0 (+0 + c·(±0) = +0), so every velocity gets +0 added (and none is −0).
     #[inline]
     fn alone(&mut self, b: &mut Body, jmax: f64, tmax: f64) {
         (self.px, self.py, self.gear) = (0.0, 0.0, 0.0);
-        if !self.at_rest(b) {
+        if !(b.vx == self.tx && b.vy == self.ty && b.w == self.tw) {
             drive(b, self, jmax, tmax);
         }
     }
@@ -267,11 +270,13 @@ impl Physics {
             return false;
         }
         let n = x.len();
+        // Of length n (as `asleep` below), so that one bounds check covers them all.
+        let y = &y[..n];
         // First the robots alone (most ticks of a moving swarm end here).
         let asleep = &mut self.asleep;
         asleep.clear();
-        for i in 0..n {
-            let (b, d) = (&self.bodies[i], &self.drive[i]);
+        let robots = self.bodies.iter().zip(&self.drive);
+        asleep.extend(robots.zip(x.iter().zip(y)).map(|((b, d), (&xi, &yi))| {
             let still = d.idle
                 && d.px == 0.0
                 && d.py == 0.0
@@ -279,11 +284,12 @@ impl Physics {
                 && b.vx == 0.0
                 && b.vy == 0.0
                 && b.w == 0.0;
-            asleep.push(still && x[i] * x[i] + y[i] * y[i] <= rim * rim);
-        }
+            still && xi * xi + yi * yi <= rim * rim
+        }));
         if !asleep.iter().any(|&a| a) {
             return false;
         }
+        let asleep = &mut asleep[..n];
         for c in &self.contacts {
             if !(c.jn == 0.0 && c.jt == 0.0) {
                 asleep[c.a as usize] = false;
@@ -357,17 +363,17 @@ impl Physics {
             }
             return;
         }
-        // Version 1 marks the robots in contact (the ground keeps 0); nothing else reads
-        // the versions of the others, whose drive is solved once below.
+        // Version 1 marks the robots in contact (the ground, marked with them to spare a
+        // test per contact, is reset to 0); nothing else reads the versions of the
+        // others, whose drive is solved once below.
         for b in &mut self.bodies[..n] {
             b.version = 0;
         }
         for c in &self.contacts {
             self.bodies[c.a as usize].version = 1;
-            if (c.b as usize) < n {
-                self.bodies[c.b as usize].version = 1;
-            }
+            self.bodies[c.b as usize].version = 1;
         }
+        self.bodies[n].version = 0;
         self.warm_start(same_pairs);
         self.active.clear();
         let mut resting = false;
@@ -434,6 +440,8 @@ impl Physics {
         margin: f64,
     ) {
         let n = x.len();
+        // Of length n, so that one bounds check covers both.
+        let y = &y[..n];
         let reach = contact_reach(margin);
         self.contacts.clear();
         let mut cand = std::mem::take(&mut self.cand);
@@ -578,15 +586,18 @@ impl Physics {
     /// changes nothing by more than [`CONVERGED`].
     /// `REST`: skip the constraints at rest ([`Contact::at_rest`], [`Drive::at_rest`]).
     fn iterate<const REST: bool>(&mut self, jmax: f64, tmax: f64) {
-        let bodies = &mut self.bodies;
+        // One body per drive and the ground: a drive's bounds check covers its body.
+        let drives = &mut self.drive[..];
+        let bodies = &mut self.bodies[..=drives.len()];
         for _ in 0..SOLVER_ITERATIONS {
             let mut any = false;
             for c in &mut self.contacts {
                 let (a, b) = (c.a as usize, c.b as usize);
-                let (ba, bb) = (bodies[a], bodies[b]);
+                let (ba, bb) = (&bodies[a], &bodies[b]);
                 if ba.version == c.seen_a && bb.version == c.seen_b {
                     continue;
                 }
+                let (ba, bb) = (*ba, *bb);
                 if REST && c.at_rest(&ba, &bb) {
                     (c.seen_a, c.seen_b) = (ba.version, bb.version);
                     continue;
@@ -617,7 +628,8 @@ impl Physics {
                 c.seen_b = bodies[b].version;
             }
             for &i in &self.active {
-                let (b, d) = (&mut bodies[i as usize], &mut self.drive[i as usize]);
+                let d = &mut drives[i as usize];
+                let b = &mut bodies[i as usize];
                 if d.seen == b.version {
                     continue;
                 }
@@ -680,9 +692,14 @@ fn within(v: f64, m: f64) -> f64 {
 }
 
 /// Apply a contact impulse (normal `jn`, tangential `jt`) to body a (minus) and b (plus),
-/// as chipmunk's `apply_impulses`; the offsets lie along n, so r × J = r·jt.
+/// as chipmunk's `apply_impulses`; the offsets lie along n, so r × J = r·jt. A zero
+/// impulse (most warm starts and solves: the speculative contacts that do not touch) is
+/// skipped: it would only add ±0 to velocities that are never −0, which changes no bit.
 #[inline]
 fn apply(bodies: &mut [Body], c: &Contact, jn: f64, jt: f64) {
+    if jn == 0.0 && jt == 0.0 {
+        return;
+    }
     let (tx, ty) = (-c.ny, c.nx);
     let jx = c.nx * jn + tx * jt;
     let jy = c.ny * jn + ty * jt;
