@@ -239,10 +239,13 @@ impl Physics {
 
     /// Take the robots' velocities at the start of a tick (the world's are the truth
     /// between ticks) and the tick's targets `(vx, vy, ω)` of their control bodies.
+    /// `+ 0.0` turns a −0 that a caller wrote into `World::vx`/`vy` into +0 and changes no
+    /// other value: the solver's skips of zero impulses rely on no velocity being −0
+    /// (the simulator itself only ever adds to velocities that start at +0).
     pub(crate) fn load(&mut self, vx: &[f64], vy: &[f64], targets: &[(f64, f64, f64)]) {
         let robots = self.bodies.iter_mut().zip(self.drive.iter_mut());
         for ((b, d), ((&vx, &vy), &t)) in robots.zip(vx.iter().zip(vy).zip(targets)) {
-            (b.vx, b.vy) = (vx, vy);
+            (b.vx, b.vy) = (vx + 0.0, vy + 0.0);
             (d.tx, d.ty, d.tw) = t;
             d.idle = d.tx == 0.0 && d.ty == 0.0 && d.tw == 0.0;
         }
@@ -743,6 +746,20 @@ mod tests {
 
     fn world(poses: &[(f64, f64, f64)]) -> World {
         World::new(Arena::standard(), NoiseModel::none(), 1, poses)
+    }
+
+    #[test]
+    fn a_negative_zero_velocity_written_by_a_caller_comes_back_positive() {
+        // The zero-impulse skips assume no velocity is −0; `load` makes it so whatever a
+        // caller wrote. A free robot and one pushed against another, wheels stopped.
+        let mut w = world(&[(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (0.57, 0.0, PI)]);
+        for v in w.vx.iter_mut().chain(w.vy.iter_mut()) {
+            *v = -0.0;
+        }
+        tick(&mut w, &[(0.0, 0.0); 3]);
+        for v in w.vx.iter().chain(w.vy.iter()) {
+            assert_eq!(v.to_bits(), 0, "velocity {v:?} is not +0");
+        }
     }
 
     #[test]

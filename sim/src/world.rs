@@ -98,8 +98,8 @@ pub fn ray_disc(
 const MASK_ROBOTS: usize = 64;
 
 /// How many sensings a pair's last test is remembered: a message survives the loss
-/// draw at 15 % of the sensings, so 0.85³² ≈ 0.5 % of its tests come later than that and
-/// are done afresh.
+/// draw at 15 % of the sensings (10 % in pseudo-reality), so 0.85³² ≈ 0.5 % of its tests
+/// (0.9³² ≈ 3.4 %) come later than that and are done afresh.
 const MEMO_SENSINGS: usize = 32;
 
 /// What the last occlusion test of one directed pair (sender, receiver) found, for
