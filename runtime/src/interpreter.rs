@@ -34,9 +34,12 @@ pub fn tick(program: &Program, robot: &mut Robot, index: u32) -> Status {
         Some(&Op::Action { leaf }) => robot.tick_action(program, leaf),
         Some(&Op::Condition { leaf }) => robot.tick_condition(program, leaf),
         Some(&Op::Control {
-            kind, memory_slot, ..
+            kind,
+            first_child,
+            child_count,
+            memory_slot,
         }) => {
-            let children = program.children(index);
+            let children = program.child_run(first_child, child_count);
             // The status that ends the loop early: FAILURE for sequences, SUCCESS for selectors.
             let (stop_on, all_done) = if kind.is_sequence() {
                 (Status::Failure, Status::Success)

@@ -280,18 +280,22 @@ impl Program {
     /// The child node indices of node `index` (empty for leaves).
     pub fn children(&self, index: u32) -> &[u32] {
         match self.ops.get(index as usize) {
-            Some(Op::Control {
+            Some(&Op::Control {
                 first_child,
                 child_count,
                 ..
-            }) => {
-                let a = *first_child as usize;
-                self.children
-                    .get(a..a + *child_count as usize)
-                    .unwrap_or(&[])
-            }
+            }) => self.child_run(first_child, child_count),
             _ => &[],
         }
+    }
+    /// The children of a control node from its `first_child` and `child_count`: what
+    /// [`Program::children`] returns, for an engine that has already matched the node.
+    #[inline]
+    pub fn child_run(&self, first_child: u32, child_count: u32) -> &[u32] {
+        let a = first_child as usize;
+        self.children
+            .get(a..a + child_count as usize)
+            .unwrap_or(&[])
     }
     /// All leaves in pre-order.
     pub fn leaves(&self) -> &[LeafProgram] {
