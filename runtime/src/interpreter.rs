@@ -1,5 +1,6 @@
 //! The tree-walking interpreter: the semantic reference every other engine is tested
-//! against. It is deliberately plain: one recursive function, one match.
+//! against. It is deliberately plain: one match per node ([`tick`]) and one loop per control
+//! node (`tick_control`).
 //!
 //! Tick semantics (Marzinotto et al. 2014; automode-code-spec §1.2):
 //! - `sequence` ticks its children left to right and stops at the first FAILURE or
@@ -40,40 +41,53 @@ pub fn tick(program: &Program, robot: &mut Robot, index: u32) -> Status {
             memory_slot,
         }) => {
             let children = program.child_run(first_child, child_count);
-            // The status that ends the loop early: FAILURE for sequences, SUCCESS for selectors.
-            let (stop_on, all_done) = if kind.is_sequence() {
-                (Status::Failure, Status::Success)
-            } else {
-                (Status::Success, Status::Failure)
-            };
-            let start = memory_slot.map_or(0, |s| robot.memory(s) as usize);
-            for (i, &child) in children.iter().enumerate().skip(start) {
-                let s = tick(program, robot, child);
-                if s == Status::Running {
-                    if let Some(slot) = memory_slot {
-                        robot.set_memory(slot, i as u32);
-                    }
-                    return Status::Running;
-                }
-                if s == stop_on {
-                    if let Some(slot) = memory_slot {
-                        robot.set_memory(slot, 0);
-                    }
-                    return s;
-                }
+            tick_control(program, robot, kind, children, memory_slot)
+        }
+        None => Status::Failure,
+    }
+}
+
+/// Ticks the children of a control node of `kind` in order.
+///
+/// Out of line so that the tick of a leaf, most of the calls of [`tick`], saves no
+/// registers for the loop.
+#[inline(never)]
+fn tick_control(
+    program: &Program,
+    robot: &mut Robot,
+    kind: ControlKind,
+    children: &[u32],
+    memory_slot: Option<u32>,
+) -> Status {
+    // The status that ends the loop early: FAILURE for sequences, SUCCESS for selectors.
+    let (stop_on, all_done) = if kind.is_sequence() {
+        (Status::Failure, Status::Success)
+    } else {
+        (Status::Success, Status::Failure)
+    };
+    let start = memory_slot.map_or(0, |s| robot.memory(s) as usize);
+    for (i, &child) in children.iter().enumerate().skip(start) {
+        let s = tick(program, robot, child);
+        if s == Status::Running {
+            if let Some(slot) = memory_slot {
+                robot.set_memory(slot, i as u32);
             }
+            return Status::Running;
+        }
+        if s == stop_on {
             if let Some(slot) = memory_slot {
                 robot.set_memory(slot, 0);
             }
-            if kind == ControlKind::SelectorStar
-                && program.profile().selector_star_all_fail_succeeds
-            {
-                Status::Success
-            } else {
-                all_done
-            }
+            return s;
         }
-        None => Status::Failure,
+    }
+    if let Some(slot) = memory_slot {
+        robot.set_memory(slot, 0);
+    }
+    if kind == ControlKind::SelectorStar && program.profile().selector_star_all_fail_succeeds {
+        Status::Success
+    } else {
+        all_done
     }
 }
 
