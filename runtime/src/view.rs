@@ -368,7 +368,12 @@ impl View {
     /// Whether any buffered message matches (`NumberSignalMatching(s) > 0`).
     #[inline]
     pub fn receiving(&self, signal: u8) -> bool {
-        self.live().iter().any(|m| signal_matches(m.signal, signal))
+        // The query's kind is tested once, not per message (as in `signal_matches`).
+        if signal == SIGNAL_ANY {
+            self.live().iter().any(|m| m.signal != 0)
+        } else {
+            self.live().iter().any(|m| m.signal == signal)
+        }
     }
 
     /// One pass over the matching messages: their number, the attraction
@@ -380,12 +385,24 @@ impl View {
         signal: u8,
         averaged: bool,
     ) -> (u32, Vec2, Vec2) {
+        // The query's kind is tested once, not per message (as in `signal_matches`).
+        if signal == SIGNAL_ANY {
+            self.summary(alpha, averaged, |s| s != 0)
+        } else {
+            self.summary(alpha, averaged, |s| s == signal)
+        }
+    }
+
+    /// [`View::signal_matching_summary`] over the messages whose signal `matches`.
+    #[inline]
+    fn summary(
+        &self,
+        alpha: f64,
+        averaged: bool,
+        matches: impl Fn(u8) -> bool,
+    ) -> (u32, Vec2, Vec2) {
         let (mut n, mut attraction, mut com) = (0u32, Vec2::ZERO, Vec2::ZERO);
-        for m in self
-            .live()
-            .iter()
-            .filter(|m| signal_matches(m.signal, signal))
-        {
+        for m in self.live().iter().filter(|m| matches(m.signal)) {
             n += 1;
             attraction = attraction + m.unit.scale(alpha * m.weight);
             com = com + m.unit.scale(m.range_cm);
