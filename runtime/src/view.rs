@@ -368,11 +368,14 @@ impl View {
     /// Whether any buffered message matches (`NumberSignalMatching(s) > 0`).
     #[inline]
     pub fn receiving(&self, signal: u8) -> bool {
-        // The query's kind is tested once, not per message (as in `signal_matches`).
+        // The query's kind is tested once: in each branch `signal_matches` folds to one
+        // comparison per message.
         if signal == SIGNAL_ANY {
-            self.live().iter().any(|m| m.signal != 0)
+            self.live()
+                .iter()
+                .any(|m| signal_matches(m.signal, SIGNAL_ANY))
         } else {
-            self.live().iter().any(|m| m.signal == signal)
+            self.live().iter().any(|m| signal_matches(m.signal, signal))
         }
     }
 
@@ -385,11 +388,11 @@ impl View {
         signal: u8,
         averaged: bool,
     ) -> (u32, Vec2, Vec2) {
-        // The query's kind is tested once, not per message (as in `signal_matches`).
+        // The query's kind is tested once (see `View::receiving`).
         if signal == SIGNAL_ANY {
-            self.summary(alpha, averaged, |s| s != 0)
+            self.summary(alpha, averaged, |s| signal_matches(s, SIGNAL_ANY))
         } else {
-            self.summary(alpha, averaged, |s| s == signal)
+            self.summary(alpha, averaged, |s| signal_matches(s, signal))
         }
     }
 

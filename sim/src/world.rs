@@ -116,6 +116,25 @@ struct PairMemo {
     bearing: f64,
 }
 
+/// Whether a robot of `candidates` (bit k for robot k) blocks, lowest index first; the one
+/// found becomes the pair's blocker hint `last`.
+#[inline]
+fn first_blocker(
+    mut candidates: u64,
+    last: &mut u8,
+    mut blocks: impl FnMut(usize) -> bool,
+) -> bool {
+    while candidates != 0 {
+        let k = candidates.trailing_zeros() as usize & 63;
+        candidates &= candidates - 1;
+        if blocks(k) {
+            *last = k as u8;
+            return true;
+        }
+    }
+    false
+}
+
 /// A robot within occluder reach of another: centre distance and position, stored with
 /// the adjacency so the occlusion scan reads one contiguous run.
 #[derive(Clone, Copy, Debug, Default)]
@@ -909,28 +928,23 @@ impl World {
     /// Occlusion of the surviving messages, then each receiver's packets in sender order.
     fn deliver_messages(&mut self) {
         let n = self.len();
+        let masked = self.masked();
         for m in 0..self.rab_len {
             let (r, s) = self.rab[m];
             let (r, s) = (r as usize, s as usize);
-            if self.masked() {
+            if masked {
                 self.deliver_masked(s, r, s * n + r);
                 continue;
             }
-            let dx = self.x[s] - self.x[r];
-            let dy = self.y[s] - self.y[r];
-            // The grid's d² of the pair, bit for bit: it squares the same differences, up
-            // to a sign.
-            let d = (dx * dx + dy * dy).sqrt();
+            let (dx, dy, d) = self.offset(s, r);
             if self.occluded(s, r, d) {
                 continue;
             }
-            let (c, sn) = (self.cos[r], self.sin[r]);
-            let lx = c * dx + sn * dy;
-            let ly = -sn * dx + c * dy;
+            let (range_cm, bearing) = self.range_bearing(r, dx, dy, d);
             self.sensors[r].packets.push(RabPacket {
                 sender: s as u16,
-                range_cm: 100.0 * d - 2.0 * 100.0 * ROBOT_RADIUS,
-                bearing: ly.atan2(lx),
+                range_cm,
+                bearing,
                 signal: self.signal[s],
             });
         }
@@ -960,7 +974,8 @@ impl World {
             if still && !last.bearing.is_nan() {
                 (range_cm, bearing) = (last.range_cm, last.bearing);
             } else {
-                (range_cm, bearing) = self.range_bearing(s, r);
+                let (dx, dy, d) = self.offset(s, r);
+                (range_cm, bearing) = self.range_bearing(r, dx, dy, d);
             }
             self.sensors[r].packets.push(RabPacket {
                 sender: s as u16,
@@ -978,12 +993,19 @@ impl World {
         };
     }
 
-    /// Range (cm) and bearing (receiver frame) of the message from `s` to `r`.
+    /// Offset from receiver `r` to sender `s` and its length: the grid's d² of the pair,
+    /// bit for bit (it squares the same differences, up to a sign).
     #[inline]
-    fn range_bearing(&self, s: usize, r: usize) -> (f64, f64) {
+    fn offset(&self, s: usize, r: usize) -> (f64, f64, f64) {
         let dx = self.x[s] - self.x[r];
         let dy = self.y[s] - self.y[r];
-        let d = (dx * dx + dy * dy).sqrt();
+        (dx, dy, (dx * dx + dy * dy).sqrt())
+    }
+
+    /// Range (cm) and bearing (receiver `r`'s frame) of a message from the offset
+    /// ([`World::offset`]) of its sender.
+    #[inline]
+    fn range_bearing(&self, r: usize, dx: f64, dy: f64, d: f64) -> (f64, f64) {
         let (c, sn) = (self.cos[r], self.sin[r]);
         let lx = c * dx + sn * dy;
         let ly = -sn * dx + c * dy;
@@ -1114,16 +1136,7 @@ impl World {
         for k in 0..self.x.len().min(MASK_ROBOTS) {
             candidates |= u64::from(passes(k)) << k;
         }
-        candidates &= common;
-        while candidates != 0 {
-            let k = candidates.trailing_zeros() as usize & 63;
-            candidates &= candidates - 1;
-            if blocks(k) {
-                *last = k as u8;
-                return true;
-            }
-        }
-        false
+        first_blocker(candidates & common, last, blocks)
     }
 
     /// Whether one of the robots in `moved` blocks the message from `s` to `r` (masked
@@ -1131,17 +1144,12 @@ impl World {
     /// since, only a robot that moved since can block it now.
     fn moved_blocker(&mut self, s: usize, r: usize, moved: u64) -> bool {
         let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
-        let mut candidates = self.near_mask[s & 63] & self.near_mask[r & 63] & moved;
-        while candidates != 0 {
-            let k = candidates.trailing_zeros() as usize & 63;
-            candidates &= candidates - 1;
-            let (cx, cy) = self.mask_xy[k];
-            if sight.may_block(cx, cy) && sight.blocks(cx, cy) {
-                self.last_blocker[s & 63][r & 63] = k as u8;
-                return true;
-            }
-        }
-        false
+        let candidates = self.near_mask[s & 63] & self.near_mask[r & 63] & moved;
+        let xy = &self.mask_xy;
+        first_blocker(candidates, &mut self.last_blocker[s & 63][r & 63], |k| {
+            let (cx, cy) = xy[k];
+            sight.may_block(cx, cy) && sight.blocks(cx, cy)
+        })
     }
 
     /// True when no two robots overlap and every robot lies inside the arena (within
