@@ -159,12 +159,53 @@ pub fn calibration_table() -> Vec<String> {
     calibration_table_over(SEEDS)
 }
 
+/// Fisher's combination of k independent p-values: P(χ²(2k) > −2 Σ ln pᵢ), in closed form
+/// for even degrees of freedom. It asks whether the rows *together* show a difference.
+fn fisher_p(ps: &[f64]) -> f64 {
+    let h = -ps.iter().map(|p| p.max(1e-300).ln()).sum::<f64>();
+    let (mut term, mut sum) = (1.0, 1.0);
+    for i in 1..ps.len() {
+        term *= h / i as f64;
+        sum += term;
+    }
+    ((-h).exp() * sum).min(1.0)
+}
+
+/// Holm's step-down adjustment: the family-wise error stays at the level over all rows.
+fn holm(ps: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..ps.len()).collect();
+    order.sort_by(|&a, &b| ps[a].total_cmp(&ps[b]));
+    let (m, mut run, mut adj) = (ps.len(), 0.0f64, vec![0.0; ps.len()]);
+    for (rank, &i) in order.iter().enumerate() {
+        run = run.max(((m - rank) as f64 * ps[i]).min(1.0));
+        adj[i] = run;
+    }
+    adj
+}
+
+#[test]
+#[allow(dead_code)]
+fn family_statistics_match_known_values() {
+    // One p-value: Fisher's test returns it; χ²(4) > 9.4877 has probability 0.05.
+    assert!((fisher_p(&[0.3]) - 0.3).abs() < 1e-12);
+    let p = (-9.4877f64 / 4.0).exp(); // p₁ = p₂ with −2 ln(p₁p₂) = 9.4877
+    assert!((fisher_p(&[p, p]) - 0.05).abs() < 1e-4);
+    // Holm: sorted 0.01, 0.02, 0.04 become 0.03, 0.04, 0.04; order is preserved.
+    let a = holm(&[0.04, 0.01, 0.02]);
+    assert!((a[0] - 0.04).abs() < 1e-12 && (a[1] - 0.03).abs() < 1e-12);
+    assert!((a[2] - 0.04).abs() < 1e-12);
+}
+
 /// The table with btc's side over seeds 1..=`n` (ARGoS's side stays its 30 seeds): more
 /// btc seeds separate a modelling difference from the luck of btc's first 30. The verdict
-/// applies the same criterion, with the Welch test on the two sample sizes.
+/// applies the same criterion, with the Welch test on the two sample sizes. After the table,
+/// the family view of the same p-values: with 16 rows tested at 5 % each, a simulator equal
+/// to ARGoS passes them all only with probability 0.95¹⁶ ≈ 0.44, so the table also gives
+/// Holm's adjustment and Fisher's combined test; the verdict stays the per-row one.
 pub fn calibration_table_over(n: u64) -> Vec<String> {
     let seeds: Vec<u64> = (1..=n).collect();
     let mut failures = Vec::new();
+    let mut rows: Vec<(String, f64, f64)> = Vec::new();
     println!(
         "{:<16} {:<19} {:>18} {:>18} {:>8} {:>7}  verdict",
         "tree", "mission", "ARGoS mean ± sd", "btc mean ± sd", "diff", "p"
@@ -198,10 +239,30 @@ pub fn calibration_table_over(n: u64) -> Vec<String> {
                 p,
                 if ok { "agree" } else { "DISAGREE" }
             );
+            let row = format!("{name} on {}", mission.name());
             if !ok {
-                failures.push(format!("{name} on {}", mission.name()));
+                failures.push(row.clone());
             }
+            rows.push((row, p, bm - am));
         }
     }
+    let ps: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let adjusted = holm(&ps);
+    let family: Vec<String> = rows
+        .iter()
+        .zip(&adjusted)
+        .filter(|(_, &a)| a < 0.05)
+        .map(|(r, a)| format!("{} (Holm p {a:.4})", r.0))
+        .collect();
+    let below = rows.iter().filter(|r| r.2 < 0.0).count();
+    println!(
+        "family of {} rows: smallest Holm-adjusted p {:.4}; rows differing at 5 % family-wise: {}; \
+         Fisher's combined p {:.4}; btc below ARGoS in {below} of {} rows",
+        rows.len(),
+        adjusted.iter().copied().fold(1.0, f64::min),
+        if family.is_empty() { "none".to_string() } else { family.join(", ") },
+        fisher_p(&ps),
+        rows.len()
+    );
     failures
 }
