@@ -90,7 +90,11 @@
 //! [`world::SKIN`]); a guard undoes the sub-step for any robot still overlapping (the
 //! previous poses were valid, so it terminates). Measured on the jammed calibration pair
 //! (group-nc on stop, 200 seeds), keeping chipmunk's overlaps instead (mean depth 0.3 mm,
-//! at most 2.3 mm) changes the mean by less than two standard errors; the projection model
+//! at most 2.3 mm) changes the mean by less than two standard errors, and so it does on the
+//! two pairs that still disagree with ARGoS (contacts only on overlap, no projection, all 10
+//! iterations; paired over seeds 1–1000: exploration(τ = 35) on marker aggregation
+//! +35 ± 30, isolate-inc on STOP +106 ± 140; overlaps 0.45 mm on average between robots,
+//! 0.22 mm into walls); the projection model
 //! btc used before, which moved bodies apart and cut the slide by μ times the correction,
 //! was 800 points (11 standard errors of the difference) stiller than the impulse solver
 //! (measured with `examples/one.rs`).
