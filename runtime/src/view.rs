@@ -157,6 +157,27 @@ pub(crate) const GROUND_FIELD_OFFSET: usize = std::mem::offset_of!(View, ground)
 /// (`crate::abi::VIEW_PROXIMITY_VALUE_OFFSET`).
 pub(crate) const PROXIMITY_VALUE_FIELD_OFFSET: usize = std::mem::offset_of!(View, proximity_value);
 
+/// Senders whose last bearing a [`View`] remembers at once (see `View::units`).
+const UNIT_SLOTS: usize = 64;
+
+/// One remembered bearing: its bits, its sender and its unit vector.
+#[derive(Clone, Copy, Debug)]
+struct UnitSlot {
+    bearing: u64,
+    sender: u16,
+    unit: Vec2,
+}
+
+impl UnitSlot {
+    /// No sender yet: all-ones bits are a NaN that no bearing (an `atan2` of finite
+    /// offsets) ever has, so the first packet of every sender misses.
+    const EMPTY: UnitSlot = UnitSlot {
+        bearing: u64::MAX,
+        sender: 0,
+        unit: Vec2::ZERO,
+    };
+}
+
 /// The robot's view (DAO). All fields are derived from raw readings only.
 #[derive(Clone, Debug)]
 pub struct View {
@@ -181,10 +202,13 @@ pub struct View {
     /// `messages[first_live..]`.
     messages: Vec<Message>,
     first_live: usize,
-    /// Per sender id, the last bearing received from it (bits) and its unit vector: a
-    /// sender that stood still relative to the robot sends the same bearing again, whose
-    /// unit needs no new `sin_cos`.
-    units: Vec<(u64, Vec2)>,
+    /// Per sender, the last bearing received from it (bits) and its unit vector: a sender
+    /// that stood still relative to the robot sends the same bearing again, whose unit
+    /// needs no new `sin_cos`. Direct-mapped by sender id (slot = id mod [`UNIT_SLOTS`],
+    /// tagged with the id), so a swarm of up to that many robots keeps every sender and a
+    /// larger one stays within a fixed memory per robot (a table per sender id would grow
+    /// with the square of the swarm).
+    units: Box<[UnitSlot; UNIT_SLOTS]>,
     clock: u32,
 }
 
@@ -211,7 +235,7 @@ impl View {
             neighbours: 0,
             messages: Vec::with_capacity(128),
             first_live: 0,
-            units: Vec::new(),
+            units: Box::new([UnitSlot::EMPTY; UNIT_SLOTS]),
             clock: 0,
         }
     }
@@ -266,16 +290,15 @@ impl View {
 
     /// `Vec2::polar(1.0, bearing)`, remembered per sender.
     fn unit(&mut self, sender: u16, bearing: f64) -> Vec2 {
-        let k = usize::from(sender);
-        if k >= self.units.len() {
-            self.units
-                .resize(k + 1, (0.0f64.to_bits(), Vec2::polar(1.0, 0.0)));
+        let slot = &mut self.units[usize::from(sender) % UNIT_SLOTS];
+        if slot.sender != sender || slot.bearing != bearing.to_bits() {
+            *slot = UnitSlot {
+                bearing: bearing.to_bits(),
+                sender,
+                unit: Vec2::polar(1.0, bearing),
+            };
         }
-        let slot = &mut self.units[k];
-        if slot.0 != bearing.to_bits() {
-            *slot = (bearing.to_bits(), Vec2::polar(1.0, bearing));
-        }
-        slot.1
+        slot.unit
     }
 
     fn push_ground(&mut self, triple: [f64; GROUND_SENSORS]) {
@@ -488,6 +511,35 @@ mod tests {
             let clock = view.clock();
             for m in view.messages().filter(|m| m.stamp == clock) {
                 assert_eq!(m.unit, Vec2::polar(1.0, m.bearing));
+            }
+        }
+    }
+
+    #[test]
+    fn senders_that_share_a_slot_get_their_own_units() {
+        // 0, 64 and 128 share slot 0 (sender 0 at bearing +0 too: the empty slot must not
+        // match it); repeated bearings alternate with new ones.
+        let mut view = View::new(&Profile::paper());
+        for bearings in [
+            [0.0, 0.5, -1.5],
+            [0.0, 0.5, -1.5],
+            [0.5, 0.0, -1.5],
+            [0.0, 2.0, 0.5],
+        ] {
+            let sensors = RawSensors {
+                packets: vec![
+                    packet(0, 10.0, bearings[0], 1),
+                    packet(64, 10.0, bearings[1], 1),
+                    packet(128, 10.0, bearings[2], 1),
+                ],
+                ..RawSensors::default()
+            };
+            view.update(1, &sensors);
+            let clock = view.clock();
+            let now: Vec<&Message> = view.messages().filter(|m| m.stamp == clock).collect();
+            assert_eq!(now.len(), 3);
+            for m in now {
+                assert_eq!(m.unit, Vec2::polar(1.0, m.bearing), "sender {}", m.sender);
             }
         }
     }
