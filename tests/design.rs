@@ -425,6 +425,19 @@ fn usage_errors_exit_2_with_a_message() {
             ],
             "exceeds --budget 100",
         ),
+        // Once an out-of-memory abort while allocating 4 294 967 295 robots' state.
+        (
+            vec![
+                "design",
+                "--method",
+                "gp",
+                "--mission",
+                "stop",
+                "--robots",
+                "4294967295",
+            ],
+            "--robots must be at most 65535",
+        ),
     ] {
         let o = btc(&d, &args, &[]);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
@@ -482,5 +495,31 @@ fn a_refused_run_does_not_block_the_next_one() {
     fine.extend_from_slice(TINY);
     let ok = btc(&d, &fine, &[]);
     assert_eq!(ok.status.code(), Some(0), "{}", text(&ok));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A finished design whose `--out` cannot be written still gives its best tree: the summary
+/// is printed and `--log` is written, and the exit status says what failed (the tree used
+/// to be lost when there was no checkpoint).
+#[test]
+fn an_unwritable_out_does_not_lose_the_finished_design() {
+    let d = temp_dir("unwritable-out");
+    let mut args = vec!["design", "--method", "gp", "--budget", "20"];
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(&["--seeds-per-evaluation", "2", "--no-checkpoint"]);
+    args.extend_from_slice(&["--out", "missing-dir/best.bt", "--log", "log.json"]);
+    let o = btc(&d, &args, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("cannot write `missing-dir/best.bt`"),
+        "{}",
+        text(&o)
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("best mean objective"),
+        "{}",
+        text(&o)
+    );
+    assert!(d.join("log.json").exists(), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -97,3 +97,40 @@ fn one_log_gives_a_convergence_plot_several_give_boxplots() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a btc design log"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A design log is user input: a hand-edited swarm size or tick count in it is refused with
+/// the file's name, not allocated (4 294 967 295 robots aborted on allocation) or simulated
+/// as an empty run.
+#[test]
+fn impossible_swarm_in_a_log_is_refused() {
+    let dir = std::env::temp_dir().join(format!("btc-report-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tree = "selector { exploration(tau = 10) }";
+    for (tag, robots, ticks, needle) in [
+        (
+            "huge",
+            Some(u32::MAX),
+            Some(200),
+            "--robots must be at most 65535",
+        ),
+        ("none", Some(0), Some(200), "--robots must be at least 1"),
+        ("still", Some(10), Some(0), "--ticks must be at least 1"),
+    ] {
+        let mut l = log("gp", 1, tree, &[1.0]);
+        l.settings.robots = robots;
+        l.settings.ticks = ticks;
+        let p = dir.join(format!("{tag}.json"));
+        std::fs::write(&p, l.to_json()).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_btc"))
+            .arg("report")
+            .args([&p, &p])
+            .args(["--assess-runs", "1", "-o"])
+            .arg(dir.join("box.svg"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{tag}: {err}");
+        assert!(err.contains(needle), "{tag}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -254,3 +254,30 @@ fn errors_and_exit_codes() {
         "placement failure is reported, not a panic"
     );
 }
+
+/// A trace is kept in memory until the run ends, so one too large to hold is refused up
+/// front with what is allowed, before any tick is simulated (it used to grow with --ticks,
+/// until the allocator aborted; 20 robots × 1 000 001 ticks is just over the limit).
+#[test]
+fn an_oversized_trace_is_refused_up_front() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    for flag in ["--trace", "--replay"] {
+        let out = btc()
+            .args([
+                "simulate",
+                "examples/stop.bt",
+                "--mission",
+                "stop",
+                "--ticks",
+                "1000000",
+                flag,
+                "/nonexistent/never-written",
+            ])
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains("at most 20000000 rows"), "{flag}: {err}");
+    }
+}

@@ -70,3 +70,30 @@ fn watch_reacts_to_each_save() {
     assert!(status.success());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Swarm sizes and tick counts are checked before watching starts, as `btc simulate` checks
+/// them: `--robots 0` and `--ticks 0` used to be simulated (and scored 0), a huge `--robots`
+/// panicked or aborted on allocation.
+#[test]
+fn watch_refuses_impossible_swarms_up_front() {
+    for (flag, value, needle) in [
+        ("--robots", "0", "--robots must be at least 1"),
+        (
+            "--robots",
+            "18446744073709551615",
+            "--robots must be at most",
+        ),
+        ("--robots", "4294967295", "--robots must be at most"),
+        ("--ticks", "0", "--ticks must be at least 1"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_btc"))
+            .args(["watch", "examples/stop.bt", "--mission", "stop"])
+            .args(["--runs", "1", "--max-evaluations", "1", flag, value])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("run btc watch");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(needle), "{flag} {value}: {err}");
+    }
+}

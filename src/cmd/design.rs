@@ -221,11 +221,13 @@ impl Design {
             base.ticks = t;
         }
         if let Some(r) = args.robots {
-            if r == 0 {
-                eprintln!("error: --robots must be at least 1");
+            // `r` is a u32: on a 16-bit target `as usize` could truncate, so saturate.
+            let r = usize::try_from(r).unwrap_or(usize::MAX);
+            if let Err(msg) = super::input::robots(r) {
+                eprintln!("error: {msg}");
                 return Err(super::USAGE);
             }
-            base.robots = r as usize;
+            base.robots = r;
         }
         let probe = Program::new(
             &Tree::new(bt_grammar::Node::control(
@@ -351,20 +353,23 @@ impl Design {
                 return super::REJECTED;
             }
         };
-        if let Some(p) = &args.out {
-            if let Err(e) = write_atomic(p, bt_grammar::print(&best.tree).as_bytes()) {
-                eprintln!("error: cannot write `{}`: {e}", p.display());
-                return super::REJECTED;
-            }
-        }
-        if let Some(p) = &args.log {
-            if let Err(e) = write_atomic(p, log.to_json().as_bytes()) {
-                eprintln!("error: cannot write `{}`: {e}", p.display());
-                return super::REJECTED;
+        // The design is done: a file that cannot be written must not lose it, so both files
+        // are tried and the summary (with the best tree) is printed whatever happened.
+        let mut code = super::OK;
+        let best_text = bt_grammar::print(&best.tree);
+        for (path, bytes) in [
+            (&args.out, best_text.as_bytes()),
+            (&args.log, log.to_json().as_bytes()),
+        ] {
+            if let Some(p) = path {
+                if let Err(e) = write_atomic(p, bytes) {
+                    eprintln!("error: cannot write `{}`: {e}", p.display());
+                    code = super::REJECTED;
+                }
             }
         }
         summary(&log, &best.tree, args.json);
-        super::OK
+        code
     }
 }
 

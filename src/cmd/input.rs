@@ -72,3 +72,18 @@ pub fn profile(name: &str) -> Result<bt_runtime::Profile, u8> {
         super::USAGE
     })
 }
+
+/// Most robots in a swarm: the simulator numbers robots with `u16`, and the per-robot state
+/// is allocated up front, so a larger count would only exhaust memory before placement fails.
+pub const MAX_ROBOTS: usize = u16::MAX as usize;
+
+/// Checks a swarm size given on the command line (`--robots`): 1 to [`MAX_ROBOTS`].
+pub fn robots(n: usize) -> Result<(), String> {
+    if n == 0 {
+        Err("--robots must be at least 1".to_string())
+    } else if n > MAX_ROBOTS {
+        Err(format!("--robots must be at most {MAX_ROBOTS}"))
+    } else {
+        Ok(())
+    }
+}

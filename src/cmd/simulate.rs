@@ -55,6 +55,10 @@ pub struct Args {
 
 /// Most runs in one invocation: results are collected in memory, one row per run.
 const MAX_RUNS: u64 = 10_000_000;
+/// Most rows (one robot in one tick) of a `--trace` or `--replay`: the trace is kept in
+/// memory (64 bytes a row) until the run ends, so this bounds it to about 1.3 GB; the
+/// default 20 robots × 2500 ticks is 50 020 rows.
+const MAX_TRACE_ROWS: u64 = 20_000_000;
 
 fn usage(msg: String) -> u8 {
     eprintln!("error: {msg}");
@@ -83,11 +87,23 @@ pub fn run(args: Args) -> u8 {
     if args.robots == 0 || args.ticks == 0 || args.runs == 0 {
         return usage("--robots, --ticks and --runs must be at least 1".to_string());
     }
-    if args.robots > u16::MAX as usize {
-        return usage(format!("--robots must be at most {}", u16::MAX));
+    if let Err(msg) = input::robots(args.robots) {
+        return usage(msg);
     }
     if args.runs > MAX_RUNS {
         return usage(format!("--runs is at most {MAX_RUNS}"));
+    }
+    if args.trace.is_some() || args.replay.is_some() {
+        let rows = (args.robots as u64).saturating_mul(u64::from(args.ticks) + 1);
+        if rows > MAX_TRACE_ROWS {
+            return usage(format!(
+                "--trace and --replay keep the whole run in memory: --robots × (--ticks + 1) \
+                 is at most {MAX_TRACE_ROWS} rows, not {} × {} = {rows}; give fewer robots or \
+                 ticks",
+                args.robots,
+                u64::from(args.ticks) + 1
+            ));
+        }
     }
     let Some(last_seed) = args.seed.checked_add(args.runs - 1) else {
         return usage("--seed + --runs overflows".to_string());

@@ -72,6 +72,14 @@ pub fn run(args: Args) -> u8 {
         eprintln!("error: --runs must be at least 1");
         return super::USAGE;
     }
+    if args.ticks == 0 {
+        eprintln!("error: --ticks must be at least 1");
+        return super::USAGE;
+    }
+    if let Err(msg) = input::robots(args.robots) {
+        eprintln!("error: {msg}");
+        return super::USAGE;
+    }
     let mut cfg = swarm_sim::RunConfig::new(mission, args.seed);
     cfg.noise = noise;
     cfg.profile = profile;
