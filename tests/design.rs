@@ -425,6 +425,32 @@ fn usage_errors_exit_2_with_a_message() {
             ],
             "exceeds --budget 100",
         ),
+        // Once exit 1 after starting ("no individual was evaluated"): the default 10 seeds
+        // per evaluation do not fit a budget of 5.
+        (
+            vec![
+                "design",
+                "--method",
+                "ge",
+                "--mission",
+                "stop",
+                "--budget",
+                "5",
+            ],
+            "less than one evaluation",
+        ),
+        (
+            vec![
+                "design",
+                "--method",
+                "gp",
+                "--mission",
+                "stop",
+                "--budget",
+                "9",
+            ],
+            "on 10 seeds by default",
+        ),
         // Once an out-of-memory abort while allocating 4 294 967 295 robots' state.
         (
             vec![

@@ -97,3 +97,33 @@ fn watch_refuses_impossible_swarms_up_front() {
         assert!(err.contains(needle), "{flag} {value}: {err}");
     }
 }
+
+/// A directory never becomes a tree file: `watch` used to wait on it silently forever (the
+/// test gives it 20 s before calling that a failure).
+#[test]
+fn watch_refuses_a_directory() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .args(["watch", "examples", "--mission", "stop"])
+        .args(["--runs", "1", "--max-evaluations", "1"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run btc watch");
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for btc watch") {
+            break status;
+        }
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("btc watch on a directory was still waiting after 20 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().expect("stderr"), &mut err)
+        .expect("read stderr");
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert!(err.contains("is a directory"), "{err}");
+}

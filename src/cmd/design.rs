@@ -209,6 +209,23 @@ impl Design {
                 );
                 return Err(super::USAGE);
             }
+        } else {
+            // GP and GE evaluate every tree on their default number of seeds: a budget
+            // below one evaluation would start and then end with nothing evaluated.
+            let default = match method {
+                "gp" => Some(bt_gp::GpConfig::default().seeds_per_evaluation),
+                "ge" => Some(bt_ge::run::GeConfig::default().seeds_per_evaluation),
+                _ => None,
+            };
+            if let Some(k) = default.filter(|&k| k as u64 > args.budget) {
+                eprintln!(
+                    "error: --budget {} is less than one evaluation: {method} evaluates each tree \
+                     on {k} seeds by default; give --seeds-per-evaluation {} or fewer, or a \
+                     budget of at least {k}",
+                    args.budget, args.budget
+                );
+                return Err(super::USAGE);
+            }
         }
         let mut base = RunConfig::new(mission, 0);
         base.noise = noise;

@@ -99,11 +99,20 @@ pub fn run(args: Args) -> u8 {
         "watching {} ({} runs of {} on {} noise, {} profile); Ctrl-C to stop",
         args.file, args.runs, args.mission, args.noise, args.profile
     );
-    if std::fs::metadata(&args.file).is_err() {
-        eprintln!(
+    match std::fs::metadata(&args.file) {
+        Err(_) => eprintln!(
             "note: `{}` does not exist yet; waiting for it to be saved",
             args.file
-        );
+        ),
+        // A directory never becomes a tree file: waiting on it would wait forever.
+        Ok(m) if m.is_dir() => {
+            eprintln!(
+                "error: `{}` is a directory; give the path of a .bt file",
+                args.file
+            );
+            return super::USAGE;
+        }
+        Ok(_) => {}
     }
     let mut last: Option<Vec<u8>> = None;
     let mut evaluations = 0u64;
