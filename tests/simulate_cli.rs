@@ -263,16 +263,8 @@ fn an_oversized_trace_is_refused_up_front() {
     let dir = env!("CARGO_MANIFEST_DIR");
     for flag in ["--trace", "--replay"] {
         let out = btc()
-            .args([
-                "simulate",
-                "examples/stop.bt",
-                "--mission",
-                "stop",
-                "--ticks",
-                "1000000",
-                flag,
-                "/nonexistent/never-written",
-            ])
+            .args(["simulate", "examples/stop.bt", "--mission", "stop"])
+            .args(["--ticks", "1000000", flag, "/nonexistent/never-written"])
             .current_dir(dir)
             .output()
             .unwrap();

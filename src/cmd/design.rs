@@ -230,21 +230,18 @@ impl Design {
         let mut base = RunConfig::new(mission, 0);
         base.noise = noise;
         base.profile = profile;
-        if let Some(t) = args.ticks {
-            if t == 0 {
-                eprintln!("error: --ticks must be at least 1");
-                return Err(super::USAGE);
+        let mut swarm = || -> Result<(), String> {
+            if let Some(t) = args.ticks {
+                base.ticks = super::input::ticks(t)?;
             }
-            base.ticks = t;
-        }
-        if let Some(r) = args.robots {
-            // `r` is a u32: on a 16-bit target `as usize` could truncate, so saturate.
-            let r = usize::try_from(r).unwrap_or(usize::MAX);
-            if let Err(msg) = super::input::robots(r) {
-                eprintln!("error: {msg}");
-                return Err(super::USAGE);
+            if let Some(r) = args.robots {
+                base.robots = super::input::robots(r)?;
             }
-            base.robots = r;
+            Ok(())
+        };
+        if let Err(msg) = swarm() {
+            eprintln!("error: {msg}");
+            return Err(super::USAGE);
         }
         let probe = Program::new(
             &Tree::new(bt_grammar::Node::control(

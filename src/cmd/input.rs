@@ -77,13 +77,21 @@ pub fn profile(name: &str) -> Result<bt_runtime::Profile, u8> {
 /// is allocated up front, so a larger count would only exhaust memory before placement fails.
 pub const MAX_ROBOTS: usize = u16::MAX as usize;
 
-/// Checks a swarm size given on the command line (`--robots`): 1 to [`MAX_ROBOTS`].
-pub fn robots(n: usize) -> Result<(), String> {
-    if n == 0 {
-        Err("--robots must be at least 1".to_string())
-    } else if n > MAX_ROBOTS {
-        Err(format!("--robots must be at most {MAX_ROBOTS}"))
+/// Checks a swarm size given by the user (`--robots`, or a log's): 1 to [`MAX_ROBOTS`].
+/// Takes any width, so that no caller truncates a number before it is checked.
+pub fn robots(n: impl Into<u64>) -> Result<usize, String> {
+    match n.into() {
+        0 => Err("--robots must be at least 1".to_string()),
+        n if n > MAX_ROBOTS as u64 => Err(format!("--robots must be at most {MAX_ROBOTS}")),
+        n => Ok(n as usize),
+    }
+}
+
+/// Checks a run length given by the user (`--ticks`, or a log's): at least 1 tick.
+pub fn ticks(t: u32) -> Result<u32, String> {
+    if t == 0 {
+        Err("--ticks must be at least 1".to_string())
     } else {
-        Ok(())
+        Ok(t)
     }
 }

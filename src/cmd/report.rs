@@ -155,19 +155,18 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
         cfg.noise = noise;
         cfg.profile = profile;
         cfg.sensing = super::simulate::sensing(&tree, &profile);
-        if let Some(t) = s.ticks {
-            cfg.ticks = t;
-        }
-        if let Some(r) = s.robots {
-            cfg.robots = usize::try_from(r).unwrap_or(usize::MAX);
-        }
         // A log is user input: a hand-edited swarm size would otherwise be allocated as is.
-        if let Err(msg) = super::input::robots(cfg.robots) {
+        let mut swarm = || -> Result<(), String> {
+            if let Some(t) = s.ticks {
+                cfg.ticks = super::input::ticks(t)?;
+            }
+            if let Some(r) = s.robots {
+                cfg.robots = super::input::robots(r)?;
+            }
+            Ok(())
+        };
+        if let Err(msg) = swarm() {
             eprintln!("error: `{}`: the log's {msg}", l.path);
-            return Err(super::REJECTED);
-        }
-        if cfg.ticks == 0 {
-            eprintln!("error: `{}`: the log's --ticks must be at least 1", l.path);
             return Err(super::REJECTED);
         }
         let mut sum = 0.0;

@@ -87,7 +87,7 @@ pub fn run(args: Args) -> u8 {
     if args.robots == 0 || args.ticks == 0 || args.runs == 0 {
         return usage("--robots, --ticks and --runs must be at least 1".to_string());
     }
-    if let Err(msg) = input::robots(args.robots) {
+    if let Err(msg) = input::robots(args.robots as u64) {
         return usage(msg);
     }
     if args.runs > MAX_RUNS {

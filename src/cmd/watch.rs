@@ -72,11 +72,7 @@ pub fn run(args: Args) -> u8 {
         eprintln!("error: --runs must be at least 1");
         return super::USAGE;
     }
-    if args.ticks == 0 {
-        eprintln!("error: --ticks must be at least 1");
-        return super::USAGE;
-    }
-    if let Err(msg) = input::robots(args.robots) {
+    if let Err(msg) = input::ticks(args.ticks).and(input::robots(args.robots as u64)) {
         eprintln!("error: {msg}");
         return super::USAGE;
     }
