@@ -230,16 +230,7 @@ impl Design {
         let mut base = RunConfig::new(mission, 0);
         base.noise = noise;
         base.profile = profile;
-        let mut swarm = || -> Result<(), String> {
-            if let Some(t) = args.ticks {
-                base.ticks = super::input::ticks(t)?;
-            }
-            if let Some(r) = args.robots {
-                base.robots = super::input::robots(r)?;
-            }
-            Ok(())
-        };
-        if let Err(msg) = swarm() {
+        if let Err(msg) = super::input::swarm(&mut base, args.ticks, args.robots) {
             eprintln!("error: {msg}");
             return Err(super::USAGE);
         }

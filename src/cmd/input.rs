@@ -95,3 +95,19 @@ pub fn ticks(t: u32) -> Result<u32, String> {
         Ok(t)
     }
 }
+
+/// Sets a run's length and swarm size where the user gave them (options, or a log's
+/// settings), each checked as [`ticks`] and [`robots`] do; the others keep their defaults.
+pub fn swarm(
+    cfg: &mut swarm_sim::RunConfig,
+    ticks: Option<u32>,
+    robots: Option<u32>,
+) -> Result<(), String> {
+    if let Some(t) = ticks {
+        cfg.ticks = self::ticks(t)?;
+    }
+    if let Some(r) = robots {
+        cfg.robots = self::robots(r)?;
+    }
+    Ok(())
+}

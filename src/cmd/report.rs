@@ -156,16 +156,7 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
         cfg.profile = profile;
         cfg.sensing = super::simulate::sensing(&tree, &profile);
         // A log is user input: a hand-edited swarm size would otherwise be allocated as is.
-        let mut swarm = || -> Result<(), String> {
-            if let Some(t) = s.ticks {
-                cfg.ticks = super::input::ticks(t)?;
-            }
-            if let Some(r) = s.robots {
-                cfg.robots = super::input::robots(r)?;
-            }
-            Ok(())
-        };
-        if let Err(msg) = swarm() {
+        if let Err(msg) = super::input::swarm(&mut cfg, s.ticks, s.robots) {
             eprintln!("error: `{}`: the log's {msg}", l.path);
             return Err(super::REJECTED);
         }
