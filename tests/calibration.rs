@@ -4,8 +4,13 @@
 //! here; means and sample standard deviations over seeds 1..30 from README.md) are run in
 //! btc's `automode` profile with `design` noise over 30 seeds. A pair agrees when the means
 //! differ by at most max(10 % of ARGoS's mean, 2000 points) AND a two-sided Welch t-test at
-//! 5 % finds no difference. Run it with
-//! `cargo test --release --test calibration -- --ignored --nocapture` to see the table.
+//! 5 % finds no difference.
+//!
+//! The test asserts what the README states: at least 14 of the 16 pairs agree row by row,
+//! and Holm's family-wise adjustment of the 16 Welch p-values finds no pair that differs at
+//! 5 % (16 tests at 5 % each would flag a perfect simulator in more than half of all seed
+//! sets, so the row verdicts alone cannot be the criterion). It runs in `cargo test`; see
+//! the table with `cargo test --release --test calibration -- --nocapture`.
 
 use bt_runtime::{Interpreter, Profile, Program};
 use swarm_sim::{run_batch, MissionKind, RunConfig};
@@ -147,15 +152,35 @@ fn welch_matches_known_values() {
     assert!((welch_p(1.0, 1.0, 30.0, 1.0, 1.0, 30.0) - 1.0).abs() < 1e-12);
 }
 
+/// Rows that may disagree row by row, as the README says (14 of 16 agree).
+const MAX_ROW_DISAGREEMENTS: usize = 2;
+
 #[test]
-#[ignore = "480 runs of 2500 ticks: run in release with --ignored --nocapture"]
 fn automode_profile_matches_argos() {
-    let failures = calibration_table();
-    assert!(failures.is_empty(), "disagreeing pairs: {failures:?}");
+    let verdict = calibration_table();
+    assert!(
+        verdict.disagreeing.len() <= MAX_ROW_DISAGREEMENTS,
+        "{} pairs disagree row by row (the README allows {MAX_ROW_DISAGREEMENTS}): {:?}",
+        verdict.disagreeing.len(),
+        verdict.disagreeing
+    );
+    assert!(
+        verdict.family_wise.is_empty(),
+        "pairs that differ at 5 % family-wise (Holm): {:?}",
+        verdict.family_wise
+    );
 }
 
-/// Runs every pair on seeds 1..=30, prints the table, returns the pairs that disagree.
-pub fn calibration_table() -> Vec<String> {
+/// The outcome of the calibration table.
+pub struct Verdict {
+    /// Pairs failing the per-row criterion (tolerance and Welch test at 5 %).
+    pub disagreeing: Vec<String>,
+    /// Pairs whose Holm-adjusted p-value is below 5 %.
+    pub family_wise: Vec<String>,
+}
+
+/// Runs every pair on seeds 1..=30 and prints the table.
+pub fn calibration_table() -> Verdict {
     calibration_table_over(SEEDS)
 }
 
@@ -202,7 +227,7 @@ fn family_statistics_match_known_values() {
 /// the family view of the same p-values: with 16 rows tested at 5 % each, a simulator equal
 /// to ARGoS passes them all only with probability 0.95¹⁶ ≈ 0.44, so the table also gives
 /// Holm's adjustment and Fisher's combined test; the verdict stays the per-row one.
-pub fn calibration_table_over(n: u64) -> Vec<String> {
+pub fn calibration_table_over(n: u64) -> Verdict {
     let seeds: Vec<u64> = (1..=n).collect();
     let mut failures = Vec::new();
     let mut rows: Vec<(String, f64, f64)> = Vec::new();
@@ -264,5 +289,8 @@ pub fn calibration_table_over(n: u64) -> Vec<String> {
         fisher_p(&ps),
         rows.len()
     );
-    failures
+    Verdict {
+        disagreeing: failures,
+        family_wise: family,
+    }
 }

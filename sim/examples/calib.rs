@@ -10,6 +10,9 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(30);
-    let failures = calibration::calibration_table_over(seeds);
-    println!("{} pair(s) disagree: {failures:?}", failures.len());
+    let verdict = calibration::calibration_table_over(seeds);
+    let rows = &verdict.disagreeing;
+    let pairs = if rows.len() == 1 { "pair" } else { "pairs" };
+    println!("{} {pairs} disagree row by row: {rows:?}", rows.len());
+    println!("family-wise (Holm, 5 %): {:?}", verdict.family_wise);
 }
