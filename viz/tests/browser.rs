@@ -4,7 +4,8 @@
 //! screenshot is not blank.
 //!
 //! Needs Debian's `chromium` (`/usr/bin/chromium`, installed by `.ci/run`). Without it the
-//! test fails under CI (`CI` set) and is skipped with a message elsewhere.
+//! test fails under CI (`CI` set); elsewhere `viz/build.rs` marks it ignored, so
+//! `cargo test` lists it as "ignored, chromium not installed (apt-get install chromium)".
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -76,13 +77,15 @@ fn attr(dom: &str, name: &str) -> Option<String> {
 }
 
 #[test]
+#[cfg_attr(
+    no_chromium,
+    ignore = "chromium not installed (apt-get install chromium)"
+)]
 fn replay_plays_in_headless_chromium() {
     let Some(chrome) = chromium() else {
-        if std::env::var_os("CI").is_some() {
-            panic!("chromium not found: .ci/run must install Debian's chromium package");
-        }
-        eprintln!("skipped: chromium not installed (apt-get install chromium)");
-        return;
+        panic!(
+            "chromium not found (set CHROMIUM, or apt-get install chromium; .ci/run installs it)"
+        );
     };
     let dir = std::env::temp_dir().join(format!("btc-browser-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
