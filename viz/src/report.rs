@@ -42,6 +42,18 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A tick label with no more decimals than it needs: run counts and counting objectives
+/// read "1500", not "1500.0"; a fraction keeps up to three decimals ("0.55").
+fn axis_label(v: f64) -> String {
+    let text = format!("{v:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
 /// Best objective against runs used, one line per design run.
 pub fn convergence_svg(title: &str, series: &[Series]) -> Result<String, String> {
     if series.iter().all(|s| s.points.is_empty()) {
@@ -67,6 +79,8 @@ pub fn convergence_svg(title: &str, series: &[Series]) -> Result<String, String>
             .configure_mesh()
             .x_desc("simulation runs used")
             .y_desc("best mean objective")
+            .x_label_formatter(&|v| axis_label(*v))
+            .y_label_formatter(&|v| axis_label(*v))
             .draw()
             .map_err(|e| e.to_string())?;
         for (i, s) in series.iter().enumerate() {
@@ -232,6 +246,31 @@ mod tests {
         let svg = boxplot_svg("stop", &g).unwrap();
         assert!(svg.contains("pseudo-reality"));
         assert!(svg.contains("irace") && svg.contains("gp"));
+    }
+
+    #[test]
+    fn axis_labels_have_no_needless_decimals() {
+        assert_eq!(axis_label(200.0), "200");
+        assert_eq!(axis_label(1500.0), "1500");
+        assert_eq!(axis_label(0.55), "0.55");
+        assert_eq!(axis_label(0.0), "0");
+        assert_eq!(axis_label(-0.0001), "0");
+        assert_eq!(axis_label(-32822.5), "-32822.5");
+        let s = vec![Series {
+            label: "gp seed 1".into(),
+            points: vec![(200.0, 10.0), (1000.0, 20.0)],
+        }];
+        let svg = convergence_svg("stop", &s).unwrap();
+        // plotters writes each label's text on a line of its own.
+        let labels: Vec<&str> = svg.lines().map(str::trim).collect();
+        assert!(
+            labels.contains(&"200"),
+            "run count 200 not drawn as an integer"
+        );
+        assert!(
+            !labels.contains(&"200.0"),
+            "run counts drawn with a decimal"
+        );
     }
 
     #[test]
