@@ -14,7 +14,7 @@ use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator};
 use bt_grammar::Tree;
 use bt_runtime::{Profile, Program};
 use std::path::{Path, PathBuf};
-use swarm_sim::{MissionKind, NoiseModel, RunConfig};
+use swarm_sim::{MissionKind, RunConfig};
 
 /// Arguments of `btc design`.
 #[derive(clap::Args)]
@@ -23,8 +23,7 @@ pub struct Args {
     /// (Cedrata-GP) or `ge` (Cedrata-GE).
     #[arg(long, value_parser = ["irace", "gp", "ge"])]
     method: Option<String>,
-    /// Mission to design for (`marker-aggregation`, `stop`, …).
-    #[arg(long)]
+    #[arg(long, help = super::input::MISSION_HELP)]
     mission: Option<String>,
     /// Budget in simulation runs (the paper: 20 000 to 200 000). Cache hits are free.
     #[arg(long, default_value_t = 20_000)]
@@ -32,20 +31,23 @@ pub struct Args {
     /// Design seed: every random choice of the run, mission seeds included, flows from it.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Write the best tree here, in canonical `.bt` form.
-    #[arg(long)]
+    /// Write the best tree here, in canonical `.bt` form (`--out` is an alias).
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        value_name = "FILE"
+    )]
     out: Option<PathBuf>,
     /// Write the JSON log of the run here.
     #[arg(long)]
     log: Option<PathBuf>,
-    /// Noise model: `design` or `pseudo-reality`.
-    #[arg(long, default_value = "design")]
+    #[arg(long, default_value = "design", help = super::input::NOISE_HELP)]
     noise: String,
-    /// Profile: `paper` or `automode`.
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value = "paper", help = super::input::PROFILE_HELP)]
     profile: String,
     /// Hide the progress bar (it is also hidden when stderr is not a terminal).
-    #[arg(long)]
+    #[arg(short, long)]
     quiet: bool,
     /// Continue the run saved in the checkpoint directory (same settings required); the
     /// result is the one an uninterrupted run gives.
@@ -58,7 +60,10 @@ pub struct Args {
     /// Run without a checkpoint.
     #[arg(long, conflicts_with_all = ["resume", "checkpoint"])]
     no_checkpoint: bool,
-    /// Print the summary as one JSON line.
+    /// `human`: the summary as text; `json`: as one JSON line.
+    #[arg(long, value_enum, default_value_t = super::check::FormatArg::Human)]
+    format: super::check::FormatArg,
+    /// Same as `--format json`.
     #[arg(long)]
     json: bool,
     /// Ticks per run (default: the mission's 2500); small values make quick tests.
@@ -91,7 +96,8 @@ pub struct Args {
 /// after the checkpoint of iteration N is written, as if it had been killed.
 const KILL_HOOK: &str = "BTC_DESIGN_KILL_AFTER_ITERATIONS";
 
-pub fn run(args: Args) -> u8 {
+pub fn run(mut args: Args) -> u8 {
+    args.json |= args.format == super::check::FormatArg::Json;
     if let Some(params) = &args.decode_parameters {
         return decode_parameters(params, args.out.as_deref());
     }
@@ -174,28 +180,9 @@ impl Design {
             );
             return Err(super::USAGE);
         };
-        let Some(mission) = MissionKind::from_name(mission_name) else {
-            eprintln!(
-                "error: unknown mission `{mission_name}` (known: {})",
-                MissionKind::NAMES.join(", ")
-            );
-            return Err(super::USAGE);
-        };
-        let Some(noise) = NoiseModel::from_name(&args.noise) else {
-            eprintln!(
-                "error: unknown noise model `{}` (known: design, pseudo-reality)",
-                args.noise
-            );
-            return Err(super::USAGE);
-        };
-        let Some(profile) = Profile::from_name(&args.profile) else {
-            eprintln!(
-                "error: unknown profile `{}` (known: {})",
-                args.profile,
-                Profile::NAMES.join(", ")
-            );
-            return Err(super::USAGE);
-        };
+        let mission = super::input::mission(mission_name)?;
+        let noise = super::input::noise(&args.noise)?;
+        let profile = super::input::profile(&args.profile)?;
         if args.budget == 0 {
             eprintln!("error: --budget must be at least 1 simulation run");
             return Err(super::USAGE);

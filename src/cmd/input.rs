@@ -62,6 +62,37 @@ pub fn write_output(path: &str, contents: &str) -> Result<(), u8> {
     })
 }
 
+/// Help of every `--mission` flag: the values, so that no command lists fewer.
+pub const MISSION_HELP: &str =
+    "Mission: marker-aggregation, stop, foraging or aggregation-two-spots";
+/// Help of every `--noise` flag.
+pub const NOISE_HELP: &str = "Noise model: design or pseudo-reality";
+/// Help of every `--profile` flag.
+pub const PROFILE_HELP: &str =
+    "Semantics profile: paper (the paper's text) or automode (the original code's quirks and objectives)";
+
+/// Parses a `--mission` value; the error names the known missions.
+pub fn mission(name: &str) -> Result<swarm_sim::MissionKind, u8> {
+    swarm_sim::MissionKind::from_name(name).ok_or_else(|| {
+        eprintln!(
+            "error: unknown mission `{name}`; the missions are: {}",
+            swarm_sim::MissionKind::NAMES.join(", ")
+        );
+        super::USAGE
+    })
+}
+
+/// Parses a `--noise` value; the error names the known noise models.
+pub fn noise(name: &str) -> Result<swarm_sim::NoiseModel, u8> {
+    swarm_sim::NoiseModel::from_name(name).ok_or_else(|| {
+        eprintln!(
+            "error: unknown noise model `{name}`; the noise models are: {}",
+            swarm_sim::NoiseModel::NAMES.join(", ")
+        );
+        super::USAGE
+    })
+}
+
 /// Parses a `--profile` value.
 pub fn profile(name: &str) -> Result<bt_runtime::Profile, u8> {
     bt_runtime::Profile::from_name(name).ok_or_else(|| {
@@ -110,4 +141,23 @@ pub fn swarm(
         cfg.robots = self::robots(r)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The help strings are written out by hand: they must name every value.
+    #[test]
+    fn help_lists_every_value() {
+        for m in swarm_sim::MissionKind::NAMES {
+            assert!(MISSION_HELP.contains(m), "--mission help misses {m}");
+        }
+        for n in swarm_sim::NoiseModel::NAMES {
+            assert!(NOISE_HELP.contains(n), "--noise help misses {n}");
+        }
+        for p in bt_runtime::Profile::NAMES {
+            assert!(PROFILE_HELP.contains(p), "--profile help misses {p}");
+        }
+    }
 }

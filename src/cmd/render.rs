@@ -22,7 +22,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = PictureFormat::Svg)]
     format: PictureFormat,
     /// Profile whose semantics decide which nodes can never be ticked.
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value = "paper", value_parser = ["paper", "automode"])]
     profile: String,
 }
 

@@ -11,15 +11,14 @@ use bt_compiler::diagnostics::Format;
 use bt_runtime::Program;
 use std::io::Write;
 use std::time::Instant;
-use swarm_sim::{run_batch, run_traced, MissionKind, NoiseModel, RunConfig};
+use swarm_sim::{run_batch, run_traced, RunConfig};
 
 /// Arguments of `btc simulate`.
 #[derive(clap::Args)]
 pub struct Args {
     /// The `.bt` file to simulate (`-` for standard input).
     file: String,
-    /// Mission: marker-aggregation, stop, foraging, aggregation-two-spots.
-    #[arg(long)]
+    #[arg(long, help = input::MISSION_HELP)]
     mission: String,
     /// First seed; runs use seeds N, N+1, …
     #[arg(long, default_value_t = 1)]
@@ -27,11 +26,9 @@ pub struct Args {
     /// Number of runs (seeds).
     #[arg(long, default_value_t = 1)]
     runs: u64,
-    /// Noise model: design or pseudo-reality.
-    #[arg(long, default_value = "design")]
+    #[arg(long, default_value = "design", help = input::NOISE_HELP)]
     noise: String,
-    /// Semantics profile: paper or automode (the original code's quirks and objectives).
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value = "paper", help = input::PROFILE_HELP)]
     profile: String,
     /// Number of robots.
     #[arg(long, default_value_t = 20)]
@@ -42,7 +39,10 @@ pub struct Args {
     /// Tick engine: interp (reference) or jit.
     #[arg(long, default_value = engine::DEFAULT)]
     engine: String,
-    /// One JSON object per run, one per line, instead of the table.
+    /// `human`: a table and a summary; `json`: one JSON object per run, one per line.
+    #[arg(long, value_enum, default_value_t = super::check::FormatArg::Human)]
+    format: super::check::FormatArg,
+    /// Same as `--format json`.
     #[arg(long)]
     json: bool,
     /// Write the first run's trace (pose, wheels, signal, objective per robot per tick) as CSV.
@@ -65,24 +65,15 @@ fn usage(msg: String) -> u8 {
     super::USAGE
 }
 
-pub fn run(args: Args) -> u8 {
-    let Some(mission) = MissionKind::from_name(&args.mission) else {
-        return usage(format!(
-            "unknown mission `{}`; the missions are: {}",
-            args.mission,
-            MissionKind::NAMES.join(", ")
-        ));
-    };
-    let Some(noise) = NoiseModel::from_name(&args.noise) else {
-        return usage(format!(
-            "unknown noise model `{}`; the noise models are: {}",
-            args.noise,
-            NoiseModel::NAMES.join(", ")
-        ));
-    };
-    let profile = match input::profile(&args.profile) {
-        Ok(p) => p,
-        Err(code) => return code,
+pub fn run(mut args: Args) -> u8 {
+    args.json |= args.format == super::check::FormatArg::Json;
+    let (mission, noise, profile) = match (
+        input::mission(&args.mission),
+        input::noise(&args.noise),
+        input::profile(&args.profile),
+    ) {
+        (Ok(m), Ok(n), Ok(p)) => (m, n, p),
+        (Err(code), ..) | (_, Err(code), _) | (.., Err(code)) => return code,
     };
     if args.robots == 0 || args.ticks == 0 || args.runs == 0 {
         return usage("--robots, --ticks and --runs must be at least 1".to_string());

@@ -19,8 +19,7 @@ const MAX_RUNS: u64 = 100_000;
 pub struct Args {
     /// The `.bt` file to watch.
     file: String,
-    /// Mission to simulate.
-    #[arg(long)]
+    #[arg(long, help = input::MISSION_HELP)]
     mission: String,
     /// Number of runs per evaluation (seeds `--seed` … `--seed + runs − 1`).
     #[arg(long, default_value_t = 10)]
@@ -28,11 +27,9 @@ pub struct Args {
     /// First seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Noise model: design or pseudo-reality.
-    #[arg(long, default_value = "design")]
+    #[arg(long, default_value = "design", help = input::NOISE_HELP)]
     noise: String,
-    /// Profile: paper or automode.
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value = "paper", help = input::PROFILE_HELP)]
     profile: String,
     /// Robots in the swarm.
     #[arg(long, default_value_t = 20)]
@@ -49,24 +46,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    let Some(mission) = swarm_sim::MissionKind::from_name(&args.mission) else {
-        eprintln!(
-            "error: unknown mission `{}`; the missions are: {}",
-            args.mission,
-            swarm_sim::MissionKind::NAMES.join(", ")
-        );
-        return super::USAGE;
-    };
-    let Some(noise) = swarm_sim::NoiseModel::from_name(&args.noise) else {
-        eprintln!(
-            "error: unknown noise model `{}`; use design or pseudo-reality",
-            args.noise
-        );
-        return super::USAGE;
-    };
-    let profile = match input::profile(&args.profile) {
-        Ok(p) => p,
-        Err(code) => return code,
+    let (mission, noise, profile) = match (
+        input::mission(&args.mission),
+        input::noise(&args.noise),
+        input::profile(&args.profile),
+    ) {
+        (Ok(m), Ok(n), Ok(p)) => (m, n, p),
+        (Err(code), ..) | (_, Err(code), _) | (.., Err(code)) => return code,
     };
     if args.runs == 0 {
         eprintln!("error: --runs must be at least 1");

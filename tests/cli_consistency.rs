@@ -1,0 +1,123 @@
+//! One spelling for one idea across subcommands (issue 22, defect 12): `-o/--output` and
+//! `-q` on `design` as everywhere else, `--format json` on `simulate` and `design` as on
+//! `check`/`lint`/`fmt` (the old `--json` and `--out` still work), and every `--mission`,
+//! `--noise` and `--profile` flag lists all of its values in `--help`.
+
+mod common;
+use common::btc;
+
+fn stdout(o: &std::process::Output) -> String {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn simulate_format_json_is_json() {
+    let run = |flag: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "examples/stop.bt",
+            "--mission",
+            "stop",
+            "--ticks",
+            "40",
+            "--runs",
+            "2",
+        ];
+        args.extend_from_slice(flag);
+        stdout(&btc(&args, b""))
+    };
+    let new = run(&["--format", "json"]);
+    assert_eq!(new, run(&["--json"]));
+    assert_eq!(new.lines().count(), 2);
+    for line in new.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("one JSON object a line");
+        assert!(v["objective"].is_number());
+    }
+    assert!(!run(&["--format", "human"]).starts_with('{'));
+}
+
+/// The summary without its wall time, which differs between equal runs.
+fn summary(out: &str) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON line");
+    v.as_object_mut().expect("object").remove("wall_time_s");
+    v
+}
+
+#[test]
+fn design_takes_short_output_quiet_and_format() {
+    let dir = std::env::temp_dir().join(format!("btc-consistency-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let (a, b) = (dir.join("a.bt"), dir.join("b.bt"));
+    let common = [
+        "design",
+        "--method",
+        "gp",
+        "--mission",
+        "stop",
+        "--budget",
+        "60",
+        "--seeds-per-evaluation",
+        "2",
+        "--ticks",
+        "30",
+        "--robots",
+        "4",
+        "--no-checkpoint",
+    ];
+    let mut new = common.to_vec();
+    new.extend_from_slice(&["-o", a.to_str().unwrap(), "-q", "--format", "json"]);
+    let mut old = common.to_vec();
+    old.extend_from_slice(&["--out", b.to_str().unwrap(), "--quiet", "--json"]);
+    let (new, old) = (btc(&new, b""), btc(&old, b""));
+    assert_eq!(summary(&stdout(&new)), summary(&stdout(&old)));
+    let tree = std::fs::read_to_string(&a).expect("-o wrote the tree");
+    assert_eq!(
+        tree,
+        std::fs::read_to_string(&b).expect("--out wrote the tree")
+    );
+    assert!(bt_grammar::parse_and_check(&tree).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn help_lists_every_mission_noise_and_profile() {
+    let missions = [
+        "marker-aggregation",
+        "stop",
+        "foraging",
+        "aggregation-two-spots",
+    ];
+    for cmd in ["simulate", "design", "watch"] {
+        let help = stdout(&btc(&[cmd, "--help"], b""));
+        for m in missions {
+            assert!(
+                help.contains(m),
+                "`btc {cmd} --help` does not list mission {m}"
+            );
+        }
+        for n in ["design", "pseudo-reality"] {
+            assert!(
+                help.contains(n),
+                "`btc {cmd} --help` does not list noise {n}"
+            );
+        }
+    }
+    for cmd in [
+        "simulate", "design", "watch", "lint", "prune", "render", "compile",
+    ] {
+        let help = stdout(&btc(&[cmd, "--help"], b""));
+        for p in ["paper", "automode"] {
+            assert!(
+                help.contains(p),
+                "`btc {cmd} --help` does not list profile {p}"
+            );
+        }
+    }
+}
