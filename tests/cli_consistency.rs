@@ -121,3 +121,45 @@ fn help_lists_every_mission_noise_and_profile() {
         }
     }
 }
+
+/// Defect 8: the table's precision follows the mission's objective, and one run prints no
+/// spread (its sd and se are undefined, not 0).
+#[test]
+fn simulate_table_precision_follows_the_objective() {
+    let table = |mission: &str, runs: &str| {
+        stdout(&btc(
+            &[
+                "simulate",
+                "examples/marker-aggregation.bt",
+                "--mission",
+                mission,
+                "--ticks",
+                "40",
+                "--runs",
+                runs,
+            ],
+            b"",
+        ))
+    };
+    // A fraction of the swarm: each run's objective with three decimals.
+    let t = table("aggregation-two-spots", "2");
+    let rows: Vec<&str> = t.lines().skip(2).take(2).collect();
+    for row in &rows {
+        let objective = row.split_whitespace().nth(1).expect("seed and objective");
+        let decimals = objective.split('.').nth(1).map_or(0, str::len);
+        assert_eq!(decimals, 3, "row `{row}`");
+    }
+    assert!(t.contains("se 0.") && !t.contains("se 0.0 "), "{t}");
+    // A count: integers, and one run has no sd or se.
+    let t = table("marker-aggregation", "1");
+    let row = t.lines().nth(2).expect("one row");
+    assert!(
+        !row.split_whitespace().nth(1).unwrap().contains('.'),
+        "{row}"
+    );
+    let last = t.lines().last().expect("summary");
+    assert!(
+        last.contains("one run: no sd or se") && !last.contains("sd 0"),
+        "{last}"
+    );
+}

@@ -68,6 +68,10 @@ pub trait Mission: Sync + Send {
     fn sample_position(&self, rng: &mut ChaCha8Rng) -> (f64, f64);
     /// A fresh scorer for a run of `robots` robots and `ticks` ticks.
     fn scorer(&self, profile: &Profile, robots: usize, ticks: u32) -> Box<dyn Scorer>;
+    /// Decimals that show one run's objective exactly enough to tell two runs apart: 0 for
+    /// the missions that count (robot-ticks, deliveries), more for a fraction. Summaries
+    /// over runs (mean, sd) print two more.
+    fn objective_decimals(&self) -> usize;
 }
 
 /// The missions btc knows, by name.
@@ -187,6 +191,9 @@ impl Mission for MarkerAggregation {
     fn scorer(&self, _: &Profile, _: usize, _: u32) -> Box<dyn Scorer> {
         Box::new(CountInArea { total: 0 })
     }
+    fn objective_decimals(&self) -> usize {
+        0 // a count
+    }
 }
 
 struct CountInArea {
@@ -258,6 +265,9 @@ impl Mission for Stop {
         } else {
             Box::new(StopPaper::new(robots, ticks))
         }
+    }
+    fn objective_decimals(&self) -> usize {
+        0 // a count
     }
 }
 
@@ -449,6 +459,9 @@ impl Mission for Foraging {
             delivered: 0,
         })
     }
+    fn objective_decimals(&self) -> usize {
+        0 // a count
+    }
 }
 
 struct ForagingScore {
@@ -525,6 +538,10 @@ impl Mission for AggregationTwoSpots {
     }
     fn scorer(&self, _: &Profile, robots: usize, _: u32) -> Box<dyn Scorer> {
         Box::new(TwoSpotsScore { robots, last: 0.0 })
+    }
+    fn objective_decimals(&self) -> usize {
+        // A fraction of the swarm: 3 decimals separate up to 1 000 robots.
+        3
     }
 }
 

@@ -200,22 +200,17 @@ pub fn run(mut args: Args) -> u8 {
         args.robots,
         args.ticks
     );
+    let decimals = mission.mission().objective_decimals();
     let _ = writeln!(out, "{:>10}  {:>12}", "seed", "objective");
     for &(seed, objective) in &objectives {
-        let _ = writeln!(out, "{seed:>10}  {objective:>12.1}");
+        let _ = writeln!(out, "{seed:>10}  {objective:>12.decimals$}");
     }
     let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
-    let s = summary(&v);
     let _ = writeln!(
         out,
-        "runs {}  mean {:.1}  se {:.1}  median {:.1}  sd {:.1}  min {:.1}  max {:.1}  wall {:.3} s",
+        "runs {}  {}  wall {:.3} s",
         v.len(),
-        s.mean,
-        s.se,
-        s.median,
-        s.sd,
-        s.min,
-        s.max,
+        summary(&v).text(decimals),
         wall.as_secs_f64()
     );
     super::OK
@@ -223,6 +218,7 @@ pub fn run(mut args: Args) -> u8 {
 
 /// The score summary `simulate` and `watch` print.
 pub(crate) struct Summary {
+    pub runs: usize,
     pub mean: f64,
     /// Standard error of the mean, sd/√n: what two trees' means must differ by, in a few
     /// multiples, before a comparison means anything (0 for one run).
@@ -252,12 +248,30 @@ pub(crate) fn summary(v: &[f64]) -> Summary {
         s[mid]
     };
     Summary {
+        runs: v.len(),
         mean,
         se: sd / n.sqrt(),
         median,
         sd,
         min: s[0],
         max: s[s.len() - 1],
+    }
+}
+
+impl Summary {
+    /// The summary as one line, for a mission whose single runs print with `decimals`
+    /// decimals: statistics over runs take one more (two for the spread), so that 0.55 and
+    /// 0.65 do not both read 0.6. One run has no spread: its sd and se are undefined, not
+    /// zero, and are not printed.
+    pub fn text(&self, decimals: usize) -> String {
+        let (d1, d2) = (decimals + 1, decimals + 2);
+        if self.runs < 2 {
+            return format!("objective {:.decimals$}  (one run: no sd or se)", self.mean);
+        }
+        format!(
+            "mean {:.d1$}  se {:.d2$}  median {:.d1$}  sd {:.d2$}  min {:.decimals$}  max {:.decimals$}",
+            self.mean, self.se, self.median, self.sd, self.min, self.max
+        )
     }
 }
 
@@ -286,5 +300,25 @@ mod tests {
         assert_eq!((s.min, s.max), (1.0, 4.0));
         let s = summary(&[7.0]);
         assert_eq!((s.mean, s.median, s.sd, s.se), (7.0, 7.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn summary_text_follows_the_objective() {
+        // Fractions (aggregation-two-spots, 3 decimals) keep 0.55 and 0.65 apart.
+        let t = summary(&[0.55, 0.65]).text(3);
+        assert_eq!(
+            t,
+            "mean 0.6000  se 0.05000  median 0.6000  sd 0.07071  min 0.550  max 0.650"
+        );
+        // Counts print as integers; statistics over runs one decimal more.
+        let t = summary(&[4000.0, 4001.0, 4003.0]).text(0);
+        assert_eq!(
+            t,
+            "mean 4001.3  se 0.88  median 4001.0  sd 1.53  min 4000  max 4003"
+        );
+        // One run: no sd or se, rather than a misleading 0.
+        let t = summary(&[7.0]).text(0);
+        assert_eq!(t, "objective 7  (one run: no sd or se)");
+        assert!(!t.contains("sd 0"));
     }
 }

@@ -130,7 +130,9 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
                 &problems,
                 Format::Human,
             );
-            println!("[{n}] {name}: rejected ({} problem(s))", problems.len());
+            let count = problems.len();
+            let noun = if count == 1 { "problem" } else { "problems" };
+            println!("[{n}] {name}: rejected ({count} {noun})");
             let _ = std::io::stdout().flush();
             return;
         }
@@ -152,18 +154,12 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
             }
         }
     }
-    let super::simulate::Summary {
-        mean,
-        se,
-        sd,
-        min,
-        max,
-        ..
-    } = super::simulate::summary(&scores);
+    let runs = if scores.len() == 1 { "run" } else { "runs" };
     println!(
-        "[{n}] {name}: {} on {} runs: mean {mean:.1} se {se:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
+        "[{n}] {name}: {} on {} {runs}: {} ({:.2} s)",
         cfg.mission.name(),
         scores.len(),
+        super::simulate::summary(&scores).text(cfg.mission.mission().objective_decimals()),
         start.elapsed().as_secs_f64()
     );
     let _ = std::io::stdout().flush();
