@@ -93,6 +93,27 @@ pub fn noise(name: &str) -> Result<swarm_sim::NoiseModel, u8> {
     })
 }
 
+/// Parses the `--mission`, `--noise` and `--profile` of a run, in that order; the first
+/// bad one is reported.
+pub fn world(
+    mission: &str,
+    noise: &str,
+    profile: &str,
+) -> Result<
+    (
+        swarm_sim::MissionKind,
+        swarm_sim::NoiseModel,
+        bt_runtime::Profile,
+    ),
+    u8,
+> {
+    Ok((
+        self::mission(mission)?,
+        self::noise(noise)?,
+        self::profile(profile)?,
+    ))
+}
+
 /// Parses a `--profile` value.
 pub fn profile(name: &str) -> Result<bt_runtime::Profile, u8> {
     bt_runtime::Profile::from_name(name).ok_or_else(|| {

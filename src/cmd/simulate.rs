@@ -67,13 +67,9 @@ fn usage(msg: String) -> u8 {
 
 pub fn run(mut args: Args) -> u8 {
     args.json |= args.format == super::check::FormatArg::Json;
-    let (mission, noise, profile) = match (
-        input::mission(&args.mission),
-        input::noise(&args.noise),
-        input::profile(&args.profile),
-    ) {
-        (Ok(m), Ok(n), Ok(p)) => (m, n, p),
-        (Err(code), ..) | (_, Err(code), _) | (.., Err(code)) => return code,
+    let (mission, noise, profile) = match input::world(&args.mission, &args.noise, &args.profile) {
+        Ok(w) => w,
+        Err(code) => return code,
     };
     if args.robots == 0 || args.ticks == 0 || args.runs == 0 {
         return usage("--robots, --ticks and --runs must be at least 1".to_string());

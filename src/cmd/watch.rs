@@ -46,13 +46,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    let (mission, noise, profile) = match (
-        input::mission(&args.mission),
-        input::noise(&args.noise),
-        input::profile(&args.profile),
-    ) {
-        (Ok(m), Ok(n), Ok(p)) => (m, n, p),
-        (Err(code), ..) | (_, Err(code), _) | (.., Err(code)) => return code,
+    let (mission, noise, profile) = match input::world(&args.mission, &args.noise, &args.profile) {
+        Ok(w) => w,
+        Err(code) => return code,
     };
     if args.runs == 0 {
         eprintln!("error: --runs must be at least 1");
