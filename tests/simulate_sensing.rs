@@ -3,14 +3,14 @@
 //! both missions × both profiles × both noise models give the same objectives bit for bit
 //! with the compiler's mask and with every sensor computed; for some trees, whole traces.
 
-use bt_compiler::analysis::{Analysis, SensorNeeds};
+use bt_compiler::analysis::{sensor_needs, Analysis};
 use bt_grammar::Tree;
 use bt_runtime::{Interpreter, Profile, Program};
 use swarm_sim::rng::{stream, Purpose};
 use swarm_sim::{run_batch, run_traced, MissionKind, NoiseModel, RunConfig, Sensing};
 
 fn mask(tree: &Tree, profile: &Profile) -> Sensing {
-    let n = SensorNeeds::of_tree(tree, &Analysis::new(tree, profile));
+    let n = sensor_needs(tree, &Analysis::new(tree, profile));
     Sensing::new(n.proximity, n.ground, n.messages, n.neighbour_count)
 }
 

@@ -36,7 +36,7 @@
 //! Memory does not reset when a parent stops ticking a starred node; the argument above
 //! does not depend on when or whether it is reset.
 
-use bt_grammar::catalogue::{LeafKind, ModuleId, ReturnSet};
+use bt_grammar::catalogue::{LeafKind, ReturnSet};
 use bt_grammar::tree::{ControlKind, Leaf, Node, NodeKind, Span, Tree};
 use bt_runtime::{Module, Profile};
 
@@ -419,93 +419,21 @@ fn verb(r: ReturnSet) -> &'static str {
 
 /// Which parts of the robot's sensing a tree can use, from its reachable modules. The
 /// simulator may skip what no reachable module reads (it must still deliver everything a
-/// reachable module reads, and still emit signals).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub struct SensorNeeds {
-    /// Aggregated proximity (exploration, grouping, isolation, meeting).
-    pub proximity: bool,
-    /// The filtered ground reading (floor conditions).
-    pub ground: bool,
-    /// The single-tick neighbour count (grouping, isolation, neighbour conditions).
-    pub neighbour_count: bool,
-    /// The 11-tick message buffer (meeting, acknowledgement, receiving_signal, and grouping
-    /// and isolation, whose attraction is computed over buffered messages).
-    pub messages: bool,
-    /// The module can draw random numbers (exploration, Bernoulli conditions).
-    pub random: bool,
-}
+/// reachable module reads, and still emit signals). What one module reads is the
+/// catalogue's [`bt_grammar::catalogue::Reads`]; this is their union over a tree.
+pub type SensorNeeds = bt_grammar::catalogue::Reads;
 
-impl SensorNeeds {
-    /// The needs of one module.
-    pub fn of_module(m: ModuleId) -> SensorNeeds {
-        use ModuleId::*;
-        let mut s = SensorNeeds::default();
-        match m {
-            Exploration => {
-                s.proximity = true;
-                s.random = true;
-            }
-            Stop | EmitSignal => {}
-            Grouping | Isolation => {
-                s.proximity = true;
-                s.neighbour_count = true;
-                s.messages = true;
-            }
-            Meeting => {
-                s.proximity = true;
-                s.messages = true;
-            }
-            Acknowledgement | ReceivingSignal => s.messages = true,
-            BlackFloor | GreyFloor | WhiteFloor => {
-                s.ground = true;
-                s.random = true;
-            }
-            NeighborhoodCount | InvertedNeighborhoodCount => {
-                s.neighbour_count = true;
-                s.random = true;
-            }
-            FixedProbability => s.random = true,
+/// The needs of the modules of `tree` that can be ticked under `analysis`.
+pub fn sensor_needs(tree: &Tree, analysis: &Analysis) -> SensorNeeds {
+    let mut needs = SensorNeeds::NOTHING;
+    let mut id = 0;
+    tree.root.walk(&mut |n| {
+        if let (Some(l), true) = (n.as_leaf(), analysis.node(id).ticked) {
+            needs = needs.union(l.module.spec().reads);
         }
-        s
-    }
-
-    fn union(self, o: SensorNeeds) -> SensorNeeds {
-        SensorNeeds {
-            proximity: self.proximity || o.proximity,
-            ground: self.ground || o.ground,
-            neighbour_count: self.neighbour_count || o.neighbour_count,
-            messages: self.messages || o.messages,
-            random: self.random || o.random,
-        }
-    }
-
-    /// The names of what is needed (`proximity`, `ground`, `neighbour count`, `messages`,
-    /// `random draws`), for reports.
-    pub fn names(&self) -> Vec<&'static str> {
-        [
-            (self.proximity, "proximity"),
-            (self.ground, "ground"),
-            (self.neighbour_count, "neighbour count"),
-            (self.messages, "messages"),
-            (self.random, "random draws"),
-        ]
-        .into_iter()
-        .filter_map(|(on, name)| on.then_some(name))
-        .collect()
-    }
-
-    /// The needs of the modules of `tree` that can be ticked.
-    pub fn of_tree(tree: &Tree, analysis: &Analysis) -> SensorNeeds {
-        let mut needs = SensorNeeds::default();
-        let mut id = 0;
-        tree.root.walk(&mut |n| {
-            if let (Some(l), true) = (n.as_leaf(), analysis.node(id).ticked) {
-                needs = needs.union(SensorNeeds::of_module(l.module));
-            }
-            id += 1;
-        });
-        needs
-    }
+        id += 1;
+    });
+    needs
 }
 
 /// Whether a leaf is a condition (conditions have no effect besides random draws).
@@ -763,7 +691,7 @@ mod tests {
         let t =
             parse_and_check("sequence { exploration(tau = 5) receiving_signal(s = 1) }").unwrap();
         let a = Analysis::new(&t, &Profile::paper());
-        let n = SensorNeeds::of_tree(&t, &a);
+        let n = sensor_needs(&t, &a);
         assert!(n.proximity && n.random);
         assert!(!n.messages && !n.ground && !n.neighbour_count);
         assert_eq!(n.names(), ["proximity", "random draws"]);

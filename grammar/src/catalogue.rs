@@ -180,6 +180,61 @@ impl fmt::Display for ModuleId {
     }
 }
 
+/// What a module reads when it is ticked (DESIGN.md §4–5). A module that reads nothing
+/// here still emits signals and drives the wheels: the simulator may skip only what no
+/// reachable module reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub struct Reads {
+    /// Aggregated proximity (exploration, grouping, isolation, meeting).
+    pub proximity: bool,
+    /// The filtered ground reading (floor conditions).
+    pub ground: bool,
+    /// The single-tick neighbour count (grouping, isolation, neighbour conditions).
+    pub neighbour_count: bool,
+    /// The 11-tick message buffer (meeting, acknowledgement, receiving_signal, and grouping
+    /// and isolation, whose attraction is computed over buffered messages).
+    pub messages: bool,
+    /// The module can draw random numbers (exploration, Bernoulli conditions).
+    pub random: bool,
+}
+
+impl Reads {
+    /// Reads nothing.
+    pub const NOTHING: Reads = Reads {
+        proximity: false,
+        ground: false,
+        neighbour_count: false,
+        messages: false,
+        random: false,
+    };
+
+    /// The names of what is read (`proximity`, `ground`, `neighbour count`, `messages`,
+    /// `random draws`), for reports.
+    pub fn names(&self) -> Vec<&'static str> {
+        [
+            (self.proximity, "proximity"),
+            (self.ground, "ground"),
+            (self.neighbour_count, "neighbour count"),
+            (self.messages, "messages"),
+            (self.random, "random draws"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect()
+    }
+
+    /// What either reads.
+    pub const fn union(self, o: Reads) -> Reads {
+        Reads {
+            proximity: self.proximity || o.proximity,
+            ground: self.ground || o.ground,
+            neighbour_count: self.neighbour_count || o.neighbour_count,
+            messages: self.messages || o.messages,
+            random: self.random || o.random,
+        }
+    }
+}
+
 /// One catalogue entry.
 #[derive(Debug)]
 pub struct ModuleSpec {
@@ -192,6 +247,9 @@ pub struct ModuleSpec {
     pub returns: ReturnSet,
     /// AutoMoDe's numeric id after `--a`/`--c` (automode-code-spec §4).
     pub automode_id: u8,
+    /// What the module reads from the robot's sensing: the one table of it, from which the
+    /// compiler's reachability analysis and the simulator's sensing mask both derive.
+    pub reads: Reads,
     /// One line saying what it does.
     pub doc: &'static str,
 }
@@ -304,6 +362,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[TAU],
         returns: ReturnSet::R,
         automode_id: 0,
+        reads: Reads {
+            proximity: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "random walk: straight ahead, turn on the spot for up to tau ticks after an obstacle",
     },
     ModuleSpec {
@@ -313,6 +376,7 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[],
         returns: ReturnSet::R,
         automode_id: 1,
+        reads: Reads::NOTHING,
         doc: "stand still",
     },
     ModuleSpec {
@@ -322,6 +386,12 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[NMIN, NMAX, ALPHA],
         returns: ReturnSet::SFR,
         automode_id: 9,
+        reads: Reads {
+            proximity: true,
+            neighbour_count: true,
+            messages: true,
+            ..Reads::NOTHING
+        },
         doc: "move toward the neighbours; fails below nmin neighbours, succeeds above nmax",
     },
     ModuleSpec {
@@ -331,6 +401,12 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[NMIN, NMAX, ALPHA],
         returns: ReturnSet::SFR,
         automode_id: 10,
+        reads: Reads {
+            proximity: true,
+            neighbour_count: true,
+            messages: true,
+            ..Reads::NOTHING
+        },
         doc: "move away from the neighbours; fails above nmax neighbours, succeeds below nmin",
     },
     ModuleSpec {
@@ -340,6 +416,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[SIG_ANY, DMIN, ALPHA],
         returns: ReturnSet::SFR,
         automode_id: 12,
+        reads: Reads {
+            proximity: true,
+            messages: true,
+            ..Reads::NOTHING
+        },
         doc: "move toward the robots emitting s; succeeds within dmin of them, fails if none",
     },
     ModuleSpec {
@@ -349,6 +430,10 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[SIG, TMAX],
         returns: ReturnSet::SFR,
         automode_id: 13,
+        reads: Reads {
+            messages: true,
+            ..Reads::NOTHING
+        },
         doc: "stand and emit s until s is heard back (success) or tmax ticks pass (failure)",
     },
     ModuleSpec {
@@ -358,6 +443,7 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[SIG],
         returns: ReturnSet::S,
         automode_id: 11,
+        reads: Reads::NOTHING,
         doc: "emit s for this tick and succeed at once",
     },
     ModuleSpec {
@@ -367,6 +453,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[BETA],
         returns: ReturnSet::SF,
         automode_id: 0,
+        reads: Reads {
+            ground: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "on black floor, succeed with probability beta",
     },
     ModuleSpec {
@@ -376,6 +467,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[BETA],
         returns: ReturnSet::SF,
         automode_id: 1,
+        reads: Reads {
+            ground: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "on grey floor, succeed with probability beta",
     },
     ModuleSpec {
@@ -385,6 +481,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[BETA],
         returns: ReturnSet::SF,
         automode_id: 2,
+        reads: Reads {
+            ground: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "on white floor, succeed with probability beta",
     },
     ModuleSpec {
@@ -394,6 +495,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[ETA, XI],
         returns: ReturnSet::SF,
         automode_id: 3,
+        reads: Reads {
+            neighbour_count: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "succeed with probability 1/(1+exp(eta*(xi-n))) for n neighbours",
     },
     ModuleSpec {
@@ -403,6 +509,11 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[ETA, XI],
         returns: ReturnSet::SF,
         automode_id: 4,
+        reads: Reads {
+            neighbour_count: true,
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "succeed with probability 1 - 1/(1+exp(eta*(xi-n))) for n neighbours",
     },
     ModuleSpec {
@@ -412,6 +523,10 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[BETA_FIXED],
         returns: ReturnSet::SF,
         automode_id: 5,
+        reads: Reads {
+            random: true,
+            ..Reads::NOTHING
+        },
         doc: "succeed with probability beta",
     },
     ModuleSpec {
@@ -421,6 +536,10 @@ pub static CATALOGUE: [ModuleSpec; 14] = [
         params: &[SIG_ANY],
         returns: ReturnSet::SF,
         automode_id: 9,
+        reads: Reads {
+            messages: true,
+            ..Reads::NOTHING
+        },
         doc: "succeed if a message with signal s was heard in the last 11 ticks",
     },
 ];

@@ -133,7 +133,7 @@
 //! the simulator skips the proximity rays, the floor look-ups or the whole range-and-bearing
 //! reception (pairs beyond the contact or ray reach, loss draws, occlusion, packets) that
 //! the controller never reads; robots still emit. The caller derives the mask from the
-//! tree's reachable modules (the CLI uses `bt_compiler::analysis::SensorNeeds`;
+//! tree's reachable modules (the CLI uses `bt_compiler::analysis::sensor_needs`;
 //! [`Sensing::of_program`] is the coarse one from all modules). It changes no result: the
 //! grid visits the remaining pairs in the same order (the contact list is unchanged), loss
 //! is counter-based, and a skipped proximity or ground reading still takes its noise draws

@@ -6,10 +6,11 @@
 //! result: every random draw lives in a stream of its own purpose, and the one stream two
 //! sensors share (proximity and ground noise of a robot) is still advanced by the same
 //! number of draws when only one of them is skipped. The compiler derives a finer mask from
-//! the reachable modules (`bt_compiler::analysis::SensorNeeds`); [`Sensing::of_program`]
+//! the reachable modules (`bt_compiler::analysis::sensor_needs`); both read the catalogue's
+//! table of what each module reads. [`Sensing::of_program`]
 //! is the coarse one from all modules of a program.
 
-use bt_grammar::catalogue::ModuleId;
+use bt_grammar::catalogue::{ModuleId, Reads, CATALOGUE};
 use bt_runtime::Program;
 
 /// What the robots' sensors must deliver in a run (default: everything).
@@ -49,18 +50,16 @@ impl Sensing {
         }
     }
 
-    /// What one module reads (as `bt_compiler::analysis::SensorNeeds::of_module`).
+    /// What one module reads: its catalogue entry's [`bt_grammar::catalogue::Reads`], the
+    /// one table of module sensing.
     pub const fn of_module(m: ModuleId) -> Sensing {
-        use ModuleId::*;
-        match m {
-            Exploration => Sensing::new(true, false, false, false),
-            Stop | EmitSignal | FixedProbability => Sensing::NONE,
-            Grouping | Isolation | Meeting => Sensing::new(true, false, true, true),
-            Acknowledgement | ReceivingSignal | NeighborhoodCount | InvertedNeighborhoodCount => {
-                Sensing::new(false, false, true, true)
-            }
-            BlackFloor | GreyFloor | WhiteFloor => Sensing::new(false, true, false, false),
-        }
+        Sensing::of_reads(CATALOGUE[m as usize].reads)
+    }
+
+    /// The sensors that deliver what `r` reads: `messages` also feeds the neighbour count,
+    /// and random draws need no sensor.
+    pub const fn of_reads(r: Reads) -> Sensing {
+        Sensing::new(r.proximity, r.ground, r.messages, r.neighbour_count)
     }
 
     /// Everything any module of the program reads, reachable or not (a safe, coarse mask

@@ -60,7 +60,7 @@ pub fn run(args: Args) -> u8 {
             return super::REJECTED;
         }
     };
-    let reads = bt_compiler::analysis::SensorNeeds::of_tree(
+    let reads = bt_compiler::analysis::sensor_needs(
         &tree,
         &bt_compiler::analysis::Analysis::new(&tree, &profile),
     )

@@ -277,8 +277,8 @@ pub(crate) fn sensing(
     tree: &bt_grammar::Tree,
     profile: &bt_runtime::Profile,
 ) -> swarm_sim::Sensing {
-    use bt_compiler::analysis::{Analysis, SensorNeeds};
-    let n = SensorNeeds::of_tree(tree, &Analysis::new(tree, profile));
+    use bt_compiler::analysis::{sensor_needs, Analysis};
+    let n = sensor_needs(tree, &Analysis::new(tree, profile));
     swarm_sim::Sensing::new(n.proximity, n.ground, n.messages, n.neighbour_count)
 }
 
