@@ -497,7 +497,7 @@ fn json_summary_is_one_line() {
 }
 
 /// Regression: a run refused for its settings (before any simulation) left a checkpoint
-/// that then blocked every fresh run in the same directory.
+/// that then blocked every fresh run in the same directory. It holds no work: it is removed.
 #[test]
 fn a_refused_run_does_not_block_the_next_one() {
     let d = temp_dir("refused");
@@ -505,7 +505,7 @@ fn a_refused_run_does_not_block_the_next_one() {
     refused.extend_from_slice(TINY);
     let r = btc(&d, &refused, &[]);
     assert_eq!(r.status.code(), Some(1), "{}", text(&r));
-    assert!(d
+    assert!(!d
         .join("btc-design-irace-marker-aggregation-1.ckpt")
         .exists());
     // Same settings but the budget, same default checkpoint directory.

@@ -7,20 +7,21 @@
 //! moves the bar. Every batch of simulations is journaled as soon as it finishes.
 
 use crate::cache::{CacheStats, CachedEvaluator};
-use crate::checkpoint::{Checkpoint, ResumeError};
+use crate::checkpoint::{Checkpoint, DirLock, LockError, ResumeError};
 use crate::log::{DesignLog, DesignSettings, Elite, IterationEntry};
 use crate::progress::{Progress, Status};
 use crate::Evaluator;
 use bt_grammar::Tree;
 use std::io;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// How a session starts.
 pub struct SessionConfig {
     pub settings: DesignSettings,
-    /// Checkpoint directory; `None` runs without one.
+    /// Checkpoint directory; `None` runs without one. It is locked for the whole session:
+    /// a second session on the same directory is refused ([`SessionError::Lock`]).
     pub checkpoint: Option<PathBuf>,
     /// Continue the run saved in `checkpoint` instead of starting afresh.
     pub resume: bool,
@@ -31,6 +32,8 @@ pub struct SessionConfig {
 /// Why a session could not start or continue.
 #[derive(Debug)]
 pub enum SessionError {
+    /// The checkpoint directory is locked by another run, or cannot be locked.
+    Lock(LockError),
     Resume(ResumeError),
     Io(String),
 }
@@ -38,6 +41,7 @@ pub enum SessionError {
 impl std::fmt::Display for SessionError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            SessionError::Lock(e) => e.fmt(f),
             SessionError::Resume(e) => e.fmt(f),
             SessionError::Io(e) => f.write_str(e),
         }
@@ -73,25 +77,29 @@ impl<E: Evaluator> DesignSession<E> {
                 ))
             }
             (None, false) => (None, Vec::new(), 0),
-            (Some(dir), false) => {
-                if let Some(old) = Checkpoint::unfinished(dir) {
-                    return Err(SessionError::Io(format!(
-                        "{} holds an unfinished run ({} iterations, {} simulation runs); \
-                         continue it with --resume, or remove the directory to start afresh",
-                        dir.display(),
-                        old.iterations.len(),
-                        old.simulations_run
-                    )));
+            (Some(dir), resume) => {
+                // The lock comes first: nothing in the directory is read or written by a
+                // session that does not hold it.
+                let lock = DirLock::acquire(dir, !resume).map_err(SessionError::Lock)?;
+                if resume {
+                    let (cp, log, entries) =
+                        Checkpoint::resume(lock, &settings).map_err(SessionError::Resume)?;
+                    (Some(Arc::new(cp)), entries, log.iterations.len())
+                } else {
+                    if let Some(old) = lock.unfinished() {
+                        return Err(SessionError::Io(format!(
+                            "{} holds an unfinished run ({} iterations, {} simulation runs); \
+                             continue it with --resume, or remove the directory to start afresh",
+                            dir.display(),
+                            old.iterations.len(),
+                            old.simulations_run
+                        )));
+                    }
+                    let cp = Checkpoint::create(lock, &settings).map_err(|e| {
+                        SessionError::Io(format!("cannot create checkpoint {}: {e}", dir.display()))
+                    })?;
+                    (Some(Arc::new(cp)), Vec::new(), 0)
                 }
-                let cp = Checkpoint::create(dir, &settings).map_err(|e| {
-                    SessionError::Io(format!("cannot create checkpoint {}: {e}", dir.display()))
-                })?;
-                (Some(Arc::new(cp)), Vec::new(), 0)
-            }
-            (Some(dir), true) => {
-                let (cp, log, entries) =
-                    Checkpoint::resume(dir, &settings).map_err(SessionError::Resume)?;
-                (Some(Arc::new(cp)), entries, log.iterations.len())
             }
         };
         let progress = Arc::new(Progress::new(
@@ -198,8 +206,9 @@ impl<E: Evaluator> DesignSession<E> {
     }
 
     /// Ends the run with the method's best tree and its mean over `instances` seeds; returns
-    /// the final log (also written to the checkpoint).
-    pub fn finish(self, best: &Tree, best_mean: f64, instances: u64) -> io::Result<DesignLog> {
+    /// the final log (also written to the checkpoint, which stays locked until the session
+    /// is dropped).
+    pub fn finish(&self, best: &Tree, best_mean: f64, instances: u64) -> io::Result<DesignLog> {
         self.progress.finish();
         let mut log = self.lock().clone();
         log.record_stats(self.evaluator.stats());
@@ -215,6 +224,19 @@ impl<E: Evaluator> DesignSession<E> {
             cp.write_log(&log)?;
         }
         Ok(log)
+    }
+
+    /// For a run that stops without finishing (the method failed): keeps the checkpoint if
+    /// it holds work to resume and returns its directory; removes it otherwise (a run
+    /// refused for its settings before any simulation leaves nothing behind).
+    pub fn abandon(&self) -> Option<&Path> {
+        self.progress.finish();
+        let cp = self.checkpoint.as_deref()?;
+        if cp.holds_work() {
+            return Some(cp.dir());
+        }
+        let _ = cp.remove(&[]);
+        None
     }
 }
 
@@ -314,6 +336,14 @@ mod tests {
         let first =
             DesignSession::start(FnEvaluator(objective), |t| t.clone(), cfg(false)).unwrap();
         toy_method(&first, Some(3));
+        // While it runs, a second session on its checkpoint is refused, resume or not.
+        for resume in [false, true] {
+            match DesignSession::start(FnEvaluator(objective), |t| t.clone(), cfg(resume)) {
+                Err(SessionError::Lock(LockError::Busy { .. })) => {}
+                Err(e) => panic!("expected the lock to refuse, got: {e}"),
+                Ok(_) => panic!("a second session shares the checkpoint"),
+            }
+        }
         drop(first);
         // A fresh start would throw the work away: refused.
         assert!(DesignSession::start(FnEvaluator(objective), |t| t.clone(), cfg(false)).is_err());

@@ -52,7 +52,8 @@ pub struct Args {
     #[arg(long)]
     resume: bool,
     /// Checkpoint directory (default: `<log>.ckpt`, else `<out>.ckpt`, else
-    /// `btc-design-<method>-<mission>-<seed>.ckpt`).
+    /// `btc-design-<method>-<mission>-<seed>.ckpt`). It is locked while the run lasts: a
+    /// second run on it is refused.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// Run without a checkpoint.
@@ -88,7 +89,8 @@ pub struct Args {
 }
 
 /// Environment variable of the kill test hook: the process exits with status 137 right
-/// after the checkpoint of iteration N is written, as if it had been killed.
+/// after the checkpoint of iteration N is written, as if it had been killed (N = 0: right
+/// after the checkpoint is created, before the first iteration).
 const KILL_HOOK: &str = "BTC_DESIGN_KILL_AFTER_ITERATIONS";
 
 pub fn run(args: Args) -> u8 {
@@ -338,6 +340,7 @@ impl Design {
                 session.resumed_iterations()
             ));
         }
+        kill_hook(0);
         let outcome = match self.settings.method.as_str() {
             "irace" => methods::irace(&session, args.iterations),
             "ge" => methods::ge(&session, args.seeds_per_evaluation),
@@ -348,6 +351,12 @@ impl Design {
             Ok(b) => b,
             Err(e) => {
                 eprintln!("error: {e}");
+                if let Some(dir) = session.abandon() {
+                    eprintln!(
+                        "note: the checkpoint {} is kept (continue the run with --resume)",
+                        dir.display()
+                    );
+                }
                 return super::REJECTED;
             }
         };
