@@ -55,6 +55,7 @@ fn search(path: &Path) -> serde_json::Value {
     let o = v.as_object_mut().expect("log is an object");
     o.remove("wall_time_s");
     o.remove("simulations_replayed");
+    o.remove("resumed");
     v
 }
 

@@ -1,7 +1,8 @@
 //! End-to-end: the checkpoint directory of `btc design` as a user meets it. Two runs on one
 //! checkpoint: the second is refused at once (exit 2) and the first finishes unharmed; a
 //! killed run leaves its lock released and is resumed; a run killed before its first
-//! iteration is still an unfinished run.
+//! iteration is still an unfinished run; the "resuming" note reaches a stderr that is not
+//! a terminal and the summary and log say "resumed".
 //!
 //! Runs are tiny (GP, 4 robots, 60 ticks, 2 seeds per evaluation).
 
@@ -188,7 +189,9 @@ fn a_second_run_on_a_checkpoint_in_use_is_refused_and_the_first_finishes() {
 }
 
 /// A run killed mid-run (SIGKILL) holds no lock any more: a fresh start is refused as an
-/// unfinished run, `--resume` continues it and ends as an uninterrupted run.
+/// unfinished run, `--resume` continues it and ends as an uninterrupted run. The note
+/// "resuming from …" reaches a stderr that is a pipe (defect 10), and the summary and the
+/// log say the run was resumed.
 #[test]
 fn a_killed_run_releases_its_lock_and_resumes() {
     let d = temp_dir("killed");
@@ -210,13 +213,25 @@ fn a_killed_run_releases_its_lock_and_resumes() {
         err.contains("unfinished run") && err.contains("--resume"),
         "{err}"
     );
-    let resumed = btc(&d, &with(a.clone(), &["--resume"]), &[]);
+    let resumed = btc(&d, &with(a.clone(), &["--resume", "--json"]), &[]);
     assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed));
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        err.contains("resuming from c.json.ckpt ("),
+        "the note is lost when stderr is not a terminal: {}",
+        text(&resumed)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&resumed.stdout).expect("one JSON line");
+    assert_eq!(summary["resumed"], true, "{summary}");
+    assert_eq!(json(&d.join("c.json"))["resumed"], true);
     assert_eq!(search(&d.join("c.json")), want_log);
     assert_eq!(
         std::fs::read_to_string(d.join("c.bt")).expect("c.bt"),
         want_tree
     );
+    // An uninterrupted run says it was not resumed.
+    assert_eq!(json(&d.join("reference").join("c.json"))["resumed"], false);
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -240,6 +255,19 @@ fn a_run_killed_before_its_first_iteration_is_an_unfinished_run() {
     );
     let resumed = btc(&d, &with(a, &["--resume"]), &[]);
     assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed));
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        err.contains("resuming from c.json.ckpt (0 iterations checkpointed)"),
+        "{}",
+        text(&resumed)
+    );
+    let out = String::from_utf8_lossy(&resumed.stdout);
+    assert!(
+        out.lines().next().is_some_and(
+            |l| l.ends_with("resumed (0 simulation runs replayed from the checkpoint)")
+        ),
+        "{out}"
+    );
     assert_eq!(search(&d.join("c.json")), want_log);
     assert_eq!(
         std::fs::read_to_string(d.join("c.bt")).expect("c.bt"),

@@ -89,6 +89,11 @@ pub struct DesignLog {
     pub simulations_replayed: u64,
     /// Whether the method ran to its end (false in a checkpoint of a run in progress).
     pub finished: bool,
+    /// Whether this process continued a checkpointed run (`--resume`) rather than starting
+    /// it. Like `simulations_replayed`, it says how the run was split into processes, not
+    /// what it found.
+    #[serde(default)]
+    pub resumed: bool,
     /// Wall time of this process, in seconds (the only field that varies between equal runs).
     pub wall_time_s: f64,
 }
@@ -108,6 +113,7 @@ impl DesignLog {
             simulations_run: 0,
             simulations_replayed: 0,
             finished: false,
+            resumed: false,
             wall_time_s: 0.0,
         }
     }
@@ -119,12 +125,14 @@ impl DesignLog {
         self.simulations_replayed = stats.replayed;
     }
 
-    /// Whether two logs describe the same search: equal in everything but wall time and the
-    /// number of replayed simulations (which says how the run was split into processes).
+    /// Whether two logs describe the same search: equal in everything but wall time, the
+    /// number of replayed simulations and `resumed` (which say how the run was split into
+    /// processes).
     pub fn same_search(&self, other: &DesignLog) -> bool {
         let norm = |l: &DesignLog| DesignLog {
             wall_time_s: 0.0,
             simulations_replayed: 0,
+            resumed: false,
             ..l.clone()
         };
         norm(self) == norm(other)

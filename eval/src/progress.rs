@@ -2,7 +2,8 @@
 //! (irace) or generation (GP, GE), best mean so far and an ETA from the rate of runs.
 //!
 //! It draws on stderr and only when stderr is a terminal and the user did not ask for
-//! `--quiet`, so scripts and logs never see control characters.
+//! `--quiet`, so scripts and logs never see control characters; notes printed through it
+//! ([`Progress::println`]) are plain lines then.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -87,9 +88,15 @@ impl Progress {
         m
     }
 
-    /// Prints a line above the bar without garbling it (nothing when the bar is hidden).
+    /// Prints a line on stderr: above the bar without garbling it when the bar is drawn, as
+    /// a plain line when it is hidden (stderr a file or a pipe, `--quiet`), so that notes
+    /// reach batch logs too.
     pub fn println(&self, line: &str) {
-        self.bar.println(line);
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
     }
 
     pub fn finish(&self) {

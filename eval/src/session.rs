@@ -121,11 +121,13 @@ impl<E: Evaluator> DesignSession<E> {
                 sink_bar.set_runs(stats.simulations_run);
             });
         evaluator.preload(preload);
+        let mut log = DesignLog::new(settings);
+        log.resumed = config.resume;
         Ok(DesignSession {
             evaluator,
             checkpoint,
             progress,
-            log: Mutex::new(DesignLog::new(settings)),
+            log: Mutex::new(log),
             start: Instant::now(),
             resumed_iterations,
         })
@@ -149,7 +151,8 @@ impl<E: Evaluator> DesignSession<E> {
         self.resumed_iterations
     }
 
-    /// Prints a line above the progress bar.
+    /// Prints a note on stderr: above the progress bar when it is drawn, as a plain line
+    /// otherwise (stderr a file or a pipe).
     pub fn println(&self, line: &str) {
         self.progress.println(line);
     }

@@ -405,6 +405,7 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
             "simulations_run": log.simulations_run,
             "simulations_saved": saved,
             "simulations_replayed": log.simulations_replayed,
+            "resumed": log.resumed,
             "wall_time_s": log.wall_time_s,
         });
         println!("{line}");
@@ -414,8 +415,16 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
         } else {
             "generations"
         };
+        let resumed = if log.resumed {
+            format!(
+                ", resumed ({} simulation runs replayed from the checkpoint)",
+                log.simulations_replayed
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s",
+            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s{resumed}",
             log.settings.method,
             log.settings.mission,
             log.settings.seed,
