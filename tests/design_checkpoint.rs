@@ -2,7 +2,8 @@
 //! checkpoint: the second is refused at once (exit 2) and the first finishes unharmed; a
 //! killed run leaves its lock released and is resumed; a run killed before its first
 //! iteration is still an unfinished run; the "resuming" note reaches a stderr that is not
-//! a terminal and the summary and log say "resumed".
+//! a terminal and the summary and log say "resumed"; a finished run removes its checkpoint
+//! unless asked to keep it, a failed or interrupted one keeps it.
 //!
 //! Runs are tiny (GP, 4 robots, 60 ticks, 2 seeds per evaluation).
 
@@ -272,6 +273,77 @@ fn a_run_killed_before_its_first_iteration_is_an_unfinished_run() {
     assert_eq!(
         std::fs::read_to_string(d.join("c.bt")).expect("c.bt"),
         want_tree
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Defect 12 of issue 22 (part): finished runs left their checkpoint folder behind.
+#[test]
+fn a_finished_run_removes_its_checkpoint_unless_asked_to_keep_it() {
+    let d = temp_dir("cleanup");
+    let a = args("100");
+    let o = btc(&d, &a, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(
+        !String::from_utf8_lossy(&o.stdout).contains("resumed"),
+        "{}",
+        text(&o)
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&d)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["c.bt", "c.json"], "{}", text(&o));
+    // Kept when asked.
+    let kept = btc(&d, &with(a.clone(), &["--keep-checkpoint"]), &[]);
+    assert_eq!(kept.status.code(), Some(0), "{}", text(&kept));
+    let log = json(&d.join("c.json.ckpt").join("log.json"));
+    assert_eq!(log["finished"], true);
+    // An explicit --checkpoint is removed too; a directory holding other files is kept
+    // with them.
+    std::fs::create_dir_all(d.join("mine")).expect("dir");
+    std::fs::write(d.join("mine").join("notes.txt"), "mine").expect("write");
+    let o = btc(&d, &with(a.clone(), &["--checkpoint", "mine"]), &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let mine: Vec<_> = std::fs::read_dir(d.join("mine"))
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(mine, ["notes.txt"]);
+    // --keep-checkpoint with --no-checkpoint is a usage error.
+    let o = btc(&d, &with(a, &["--keep-checkpoint", "--no-checkpoint"]), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A run that fails or is interrupted keeps its checkpoint: a killed run (hook), and a
+/// finished run whose --out cannot be written (its checkpoint holds the finished log).
+#[test]
+fn a_failed_or_interrupted_run_keeps_its_checkpoint() {
+    let d = temp_dir("keep");
+    let a = args("150");
+    let killed = btc(&d, &a, &[(KILL_HOOK, "1")]);
+    assert_eq!(killed.status.code(), Some(137), "{}", text(&killed));
+    assert!(d.join("c.json.ckpt").join("log.json").exists());
+    assert!(d.join("c.json.ckpt").join("cache.jsonl").exists());
+    let resumed = btc(&d, &with(a.clone(), &["--resume"]), &[]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed));
+    assert!(!d.join("c.json.ckpt").exists(), "{}", text(&resumed));
+    // --out in a missing directory: the run fails to deliver, the checkpoint stays.
+    let mut bad = a;
+    let i = bad.iter().position(|s| s == "c.bt").expect("--out");
+    bad[i] = "missing/c.bt".into();
+    let o = btc(&d, &bad, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("note: the checkpoint c.json.ckpt is kept"),
+        "{err}"
+    );
+    assert_eq!(
+        json(&d.join("c.json.ckpt").join("log.json"))["finished"],
+        true
     );
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -11,8 +11,9 @@
 //! - `log.json`, the design log so far, rewritten atomically (temporary file, fsync, rename)
 //!   after every iteration, so it is always a complete log of some prefix of the run.
 //!
-//! A run that fails before doing any work removes its checkpoint; one killed or failing
-//! later keeps it for `--resume`.
+//! A run that succeeds removes its checkpoint once its results are written elsewhere
+//! (`btc design --keep-checkpoint` keeps it); a run that fails after doing work, or is
+//! killed, keeps it for `--resume`; a run that fails before any work removes it.
 //!
 //! Resuming does not restore the method's internal state. It replays the deterministic
 //! method from its seed with the journal preloaded into the cache: every simulation finished

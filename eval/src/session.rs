@@ -151,6 +151,11 @@ impl<E: Evaluator> DesignSession<E> {
         self.resumed_iterations
     }
 
+    /// The checkpoint directory, if the session has one.
+    pub fn checkpoint_dir(&self) -> Option<&Path> {
+        self.checkpoint.as_deref().map(Checkpoint::dir)
+    }
+
     /// Prints a note on stderr: above the progress bar when it is drawn, as a plain line
     /// otherwise (stderr a file or a pipe).
     pub fn println(&self, line: &str) {
@@ -210,7 +215,8 @@ impl<E: Evaluator> DesignSession<E> {
 
     /// Ends the run with the method's best tree and its mean over `instances` seeds; returns
     /// the final log (also written to the checkpoint, which stays locked until the session
-    /// is dropped).
+    /// is dropped: remove it with [`DesignSession::remove_checkpoint`] once the results are
+    /// safe elsewhere).
     pub fn finish(&self, best: &Tree, best_mean: f64, instances: u64) -> io::Result<DesignLog> {
         self.progress.finish();
         let mut log = self.lock().clone();
@@ -227,6 +233,15 @@ impl<E: Evaluator> DesignSession<E> {
             cp.write_log(&log)?;
         }
         Ok(log)
+    }
+
+    /// Removes the checkpoint (a finished run's results are in its `--out` and `--log`),
+    /// sparing the files in `spare`. Nothing to do without a checkpoint.
+    pub fn remove_checkpoint(&self, spare: &[&Path]) -> io::Result<()> {
+        match &self.checkpoint {
+            Some(cp) => cp.remove(spare),
+            None => Ok(()),
+        }
     }
 
     /// For a run that stops without finishing (the method failed): keeps the checkpoint if

@@ -53,11 +53,16 @@ pub struct Args {
     resume: bool,
     /// Checkpoint directory (default: `<log>.ckpt`, else `<out>.ckpt`, else
     /// `btc-design-<method>-<mission>-<seed>.ckpt`). It is locked while the run lasts: a
-    /// second run on it is refused.
+    /// second run on it is refused. It is removed when the run succeeds (see
+    /// --keep-checkpoint); a failed or interrupted run keeps it for --resume.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// Keep the checkpoint directory after a successful run (by default it is removed once
+    /// --out and --log are written).
+    #[arg(long)]
+    keep_checkpoint: bool,
     /// Run without a checkpoint.
-    #[arg(long, conflicts_with_all = ["resume", "checkpoint"])]
+    #[arg(long, conflicts_with_all = ["resume", "checkpoint", "keep_checkpoint"])]
     no_checkpoint: bool,
     /// Print the summary as one JSON line.
     #[arg(long)]
@@ -379,6 +384,25 @@ impl Design {
                 if let Err(e) = write_atomic(p, bytes) {
                     eprintln!("error: cannot write `{}`: {e}", p.display());
                     code = super::REJECTED;
+                }
+            }
+        }
+        // The results are safe in --out and --log: the checkpoint has done its job, unless
+        // one of them could not be written (it then holds the finished run's log).
+        if let Some(dir) = session.checkpoint_dir() {
+            if code != super::OK {
+                eprintln!("note: the checkpoint {} is kept", dir.display());
+            } else if !args.keep_checkpoint {
+                let spare: Vec<&Path> = [&args.out, &args.log]
+                    .into_iter()
+                    .flatten()
+                    .map(PathBuf::as_path)
+                    .collect();
+                if let Err(e) = session.remove_checkpoint(&spare) {
+                    eprintln!(
+                        "warning: cannot remove the checkpoint {}: {e}",
+                        dir.display()
+                    );
                 }
             }
         }
