@@ -54,11 +54,17 @@ pub struct Args {
     #[arg(long)]
     resume: bool,
     /// Checkpoint directory (default: `<log>.ckpt`, else `<out>.ckpt`, else
-    /// `btc-design-<method>-<mission>-<seed>.ckpt`).
+    /// `btc-design-<method>-<mission>-<seed>.ckpt`). It is locked while the run lasts: a
+    /// second run on it is refused. It is removed when the run succeeds (see
+    /// --keep-checkpoint); a failed or interrupted run keeps it for --resume.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// Keep the checkpoint directory after a successful run (by default it is removed once
+    /// --out and --log are written).
+    #[arg(long)]
+    keep_checkpoint: bool,
     /// Run without a checkpoint.
-    #[arg(long, conflicts_with_all = ["resume", "checkpoint"])]
+    #[arg(long, conflicts_with_all = ["resume", "checkpoint", "keep_checkpoint"])]
     no_checkpoint: bool,
     /// `human`: the summary as text; `json`: as one JSON line.
     #[arg(long, value_enum, default_value_t = super::check::FormatArg::Human)]
@@ -93,7 +99,8 @@ pub struct Args {
 }
 
 /// Environment variable of the kill test hook: the process exits with status 137 right
-/// after the checkpoint of iteration N is written, as if it had been killed.
+/// after the checkpoint of iteration N is written, as if it had been killed (N = 0: right
+/// after the checkpoint is created, before the first iteration).
 const KILL_HOOK: &str = "BTC_DESIGN_KILL_AFTER_ITERATIONS";
 
 pub fn run(mut args: Args) -> u8 {
@@ -325,6 +332,7 @@ impl Design {
                 session.resumed_iterations()
             ));
         }
+        kill_hook(0);
         let outcome = match self.settings.method.as_str() {
             "irace" => methods::irace(&session, args.iterations),
             "ge" => methods::ge(&session, args.seeds_per_evaluation),
@@ -335,6 +343,12 @@ impl Design {
             Ok(b) => b,
             Err(e) => {
                 eprintln!("error: {e}");
+                if let Some(dir) = session.abandon() {
+                    eprintln!(
+                        "note: the checkpoint {} is kept (continue the run with --resume)",
+                        dir.display()
+                    );
+                }
                 return super::REJECTED;
             }
         };
@@ -357,6 +371,25 @@ impl Design {
                 if let Err(e) = write_atomic(p, bytes) {
                     eprintln!("error: cannot write `{}`: {e}", p.display());
                     code = super::REJECTED;
+                }
+            }
+        }
+        // The results are safe in --out and --log: the checkpoint has done its job, unless
+        // one of them could not be written (it then holds the finished run's log).
+        if let Some(dir) = session.checkpoint_dir() {
+            if code != super::OK {
+                eprintln!("note: the checkpoint {} is kept", dir.display());
+            } else if !args.keep_checkpoint {
+                let spare: Vec<&Path> = [&args.out, &args.log]
+                    .into_iter()
+                    .flatten()
+                    .map(PathBuf::as_path)
+                    .collect();
+                if let Err(e) = session.remove_checkpoint(&spare) {
+                    eprintln!(
+                        "warning: cannot remove the checkpoint {}: {e}",
+                        dir.display()
+                    );
                 }
             }
         }
@@ -383,6 +416,7 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
             "simulations_run": log.simulations_run,
             "simulations_saved": saved,
             "simulations_replayed": log.simulations_replayed,
+            "resumed": log.resumed,
             "wall_time_s": log.wall_time_s,
         });
         println!("{line}");
@@ -392,8 +426,16 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
         } else {
             "generations"
         };
+        let resumed = if log.resumed {
+            format!(
+                ", resumed ({} simulation runs replayed from the checkpoint)",
+                log.simulations_replayed
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s",
+            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s{resumed}",
             log.settings.method,
             log.settings.mission,
             log.settings.seed,
