@@ -163,3 +163,65 @@ fn simulate_table_precision_follows_the_objective() {
         "{last}"
     );
 }
+
+/// Defect 12: counts agree with their nouns ("1 generation", "1 node"), and `check` on
+/// several files ends with one verdict line.
+#[test]
+fn counts_agree_with_their_nouns_and_check_sums_up() {
+    let o = btc(&["compile", "-", "--no-prune"], b"selector { stop }\n");
+    let report = stdout(&o);
+    assert!(report.contains(": 2 nodes, "), "{report}");
+    let o = btc(
+        &[
+            "design",
+            "--method",
+            "gp",
+            "--mission",
+            "stop",
+            "--budget",
+            "4",
+            "--seeds-per-evaluation",
+            "2",
+            "--ticks",
+            "20",
+            "--robots",
+            "2",
+            "--no-checkpoint",
+            "-q",
+        ],
+        b"",
+    );
+    let summary = stdout(&o);
+    let first = summary.lines().next().unwrap_or_default();
+    assert!(first.contains(": 1 generation, "), "{first}");
+    assert!(summary.contains("over 2 seeds:"), "{summary}");
+
+    let dir = std::env::temp_dir().join(format!("btc-check-sum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let bad = dir.join("bad.bt");
+    std::fs::write(&bad, "selector { exploration(tau = 0) }\n").expect("write");
+    let o = btc(
+        &[
+            "check",
+            "examples/stop.bt",
+            "examples/marker-aggregation.bt",
+            bad.to_str().unwrap(),
+        ],
+        b"",
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        err.lines().last(),
+        Some("checked 3 files: 2 ok, 1 with errors"),
+        "{err}"
+    );
+    // One file: no summary line.
+    let o = btc(&["check", "examples/stop.bt"], b"");
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

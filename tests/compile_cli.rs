@@ -57,7 +57,12 @@ fn prunes_first_and_rejects_invalid_trees() {
     let out = btc(&["compile", dead.to_str().expect("utf-8")]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("4 nodes (2 after pruning)"));
     let out = btc(&["compile", dead.to_str().expect("utf-8"), "--no-prune"]);
-    assert!(String::from_utf8_lossy(&out.stdout).contains("4 nodes (4 after pruning)"));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("4 nodes, "), "{report}");
+    assert!(
+        !report.contains("after pruning"),
+        "--no-prune did not prune: {report}"
+    );
 
     let bad = dir.join("bad.bt");
     std::fs::write(&bad, "selector { }\n").expect("write");

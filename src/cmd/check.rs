@@ -43,20 +43,39 @@ impl From<FormatArg> for diagnostics::Format {
 pub fn run(args: Args) -> u8 {
     let format = args.format.into();
     let mut code = super::OK;
+    let (mut failed, mut unreadable) = (0u64, 0u64);
     for path in &args.files {
         let input = match read_input(path) {
             Ok(i) => i,
             Err(msg) => {
                 report_unreadable(path, &msg, format);
                 code = super::USAGE;
+                unreadable += 1;
                 continue;
             }
         };
         let (_, problems) = input.check();
         diagnostics::emit(input.source(), &problems, format);
-        if problems.iter().any(|p| p.severity == Severity::Error) && code == super::OK {
-            code = super::REJECTED;
+        if problems.iter().any(|p| p.severity == Severity::Error) {
+            failed += 1;
+            if code == super::OK {
+                code = super::REJECTED;
+            }
         }
+    }
+    // Several files: one closing line, so a long run of diagnostics ends with the verdict
+    // (JSON output stays one object per diagnostic).
+    if args.files.len() > 1 && format == diagnostics::Format::Human {
+        let total = args.files.len() as u64;
+        let ok = total - failed - unreadable;
+        let mut line = format!("checked {}: {ok} ok", super::count(total, "file"));
+        if failed > 0 {
+            line.push_str(&format!(", {failed} with errors"));
+        }
+        if unreadable > 0 {
+            line.push_str(&format!(", {unreadable} unreadable"));
+        }
+        eprintln!("{line}");
     }
     code
 }

@@ -65,12 +65,16 @@ pub fn run(args: Args) -> u8 {
         &bt_compiler::analysis::Analysis::new(&tree, &profile),
     )
     .names();
+    // Say what pruning did only when it ran.
+    let pruned = if args.no_prune {
+        String::new()
+    } else {
+        format!(" ({} after pruning)", tree.root.size())
+    };
     let report = format!(
-        "{}: {} node{} ({} after pruning), {} bytes of machine code, compiled in {:.1} µs ({} profile); reads: {}",
+        "{}: {}{pruned}, {} bytes of machine code, compiled in {:.1} µs ({} profile); reads: {}",
         loaded.name,
-        nodes,
-        if nodes == 1 { "" } else { "s" },
-        tree.root.size(),
+        super::count(nodes as u64, "node"),
         engine.code_size(),
         engine.compile_time().as_secs_f64() * 1e6,
         profile.name,

@@ -422,10 +422,11 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
         println!("{line}");
     } else {
         let unit = if log.settings.method == "irace" {
-            "iterations"
+            "iteration"
         } else {
-            "generations"
+            "generation"
         };
+        let done = super::count(log.iterations.len() as u64, unit);
         let resumed = if log.resumed {
             format!(
                 ", resumed ({} simulation runs replayed from the checkpoint)",
@@ -435,21 +436,20 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
             String::new()
         };
         println!(
-            "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s{resumed}",
+            "{} on {} (seed {}): {done}, {} of {} simulation runs used, {} ({} saved by the cache), {:.1} s{resumed}",
             log.settings.method,
             log.settings.mission,
             log.settings.seed,
-            log.iterations.len(),
             log.simulations_run,
             log.settings.budget,
-            log.evaluations_requested,
+            super::count(log.evaluations_requested, "evaluation"),
             saved,
             log.wall_time_s
         );
         println!(
-            "best mean objective {:.2} over {} seeds:",
+            "best mean objective {:.2} over {}:",
             log.best_mean.unwrap_or(f64::NAN),
-            log.best_instances.unwrap_or(0)
+            super::count(log.best_instances.unwrap_or(0), "seed")
         );
         print!("{}", bt_grammar::print(best));
     }

@@ -126,9 +126,8 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
                 &problems,
                 Format::Human,
             );
-            let count = problems.len();
-            let noun = if count == 1 { "problem" } else { "problems" };
-            println!("[{n}] {name}: rejected ({count} {noun})");
+            let problems = super::count(problems.len() as u64, "problem");
+            println!("[{n}] {name}: rejected ({problems})");
             let _ = std::io::stdout().flush();
             return;
         }
@@ -150,11 +149,10 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
             }
         }
     }
-    let runs = if scores.len() == 1 { "run" } else { "runs" };
     println!(
-        "[{n}] {name}: {} on {} {runs}: {} ({:.2} s)",
+        "[{n}] {name}: {} on {}: {} ({:.2} s)",
         cfg.mission.name(),
-        scores.len(),
+        super::count(scores.len() as u64, "run"),
         super::simulate::summary(&scores).text(cfg.mission.mission().objective_decimals()),
         start.elapsed().as_secs_f64()
     );
