@@ -5,6 +5,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+mod common;
+
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/check")
@@ -113,6 +115,34 @@ fn unknown_module_with_suggestion() {
         .expect("run btc");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("did you mean `exploration`?"), "{stderr}");
+}
+
+#[test]
+fn control_node_of_another_tool_with_suggestion() {
+    // Used to be "expected end of file, found `{`" at the brace.
+    rejects("other-tool-control.bt", "unknown-control-node", 2, 1);
+    let out = Command::new(env!("CARGO_BIN_EXE_btc"))
+        .arg("check")
+        .arg(fixture("other-tool-control.bt"))
+        .output()
+        .expect("run btc");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("error[unknown-control-node]: unknown control node `Fallback`"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("did you mean `selector`?"), "{stderr}");
+    assert!(!stderr.contains("found `{`"), "{stderr}");
+    // Nested, in lower case: the same error at the inner name.
+    let out = common::btc(&["check", "-"], b"selector { fallback { stop } }");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("unknown control node `fallback`"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("<stdin>:1:12"), "{stderr}");
+    assert!(stderr.contains("did you mean `selector`?"), "{stderr}");
 }
 
 #[test]

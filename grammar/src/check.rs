@@ -436,7 +436,10 @@ pub fn describe_domain(ty: ParamType) -> String {
 }
 
 /// The closest known name, if it is close enough to be a likely typo.
-fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+pub(crate) fn suggest<'a>(
+    name: &str,
+    candidates: impl Iterator<Item = &'a str>,
+) -> Option<&'a str> {
     // Edit distance is quadratic: no known name is long, so a long one is no typo of it.
     if name.len() > 64 {
         return None;

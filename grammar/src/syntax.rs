@@ -183,6 +183,79 @@ fn found(src: &str, t: Token) -> String {
 
 type Res<T> = Result<T, Box<Problem>>;
 
+/// The last note of an unknown control node.
+const CONTROL_NODES: &str =
+    "the control nodes are `sequence`, `selector`, `sequence*` and `selector*` \
+     (`*`: resumes at the child that was running)";
+
+/// A control node of another tool (BehaviorTree.CPP, py_trees, the behavior-tree
+/// literature), as btc sees it.
+enum OtherTool {
+    /// The btc node with the same meaning, and a note when the name means something else
+    /// in some tool.
+    Same(ControlKind, Option<&'static str>),
+    /// No btc node means the same: why.
+    None(&'static str),
+}
+
+/// What another tool's control-node name `word` (with `*` after it if `star`) is in btc.
+/// Names are compared without case and underscores (`ReactiveSequence`, `sequence_star`).
+fn other_tool_control(word: &str, star: bool) -> Option<OtherTool> {
+    use ControlKind::*;
+    const BTCPP_FALLBACK: &str = "BehaviorTree.CPP's `Fallback` resumes at its running child, \
+         which is btc's `selector*`; its `ReactiveFallback` is `selector`";
+    const BTCPP_SEQUENCE: &str = "BehaviorTree.CPP's `Sequence` resumes at its running child, \
+         which is btc's `sequence*`; its `ReactiveSequence` is `sequence`";
+    let key: String = word
+        .chars()
+        .filter(|c| *c != '_')
+        .map(|c| c.to_ascii_lowercase())
+        .collect();
+    let (plain, starred) = (!star, star);
+    Some(match key.as_str() {
+        "fallback" if plain => OtherTool::Same(Selector, Some(BTCPP_FALLBACK)),
+        "selector" | "priority" | "reactivefallback" | "reactiveselector" if plain => {
+            OtherTool::Same(Selector, None)
+        }
+        "fallback" | "selector" | "priority" if starred => OtherTool::Same(SelectorStar, None),
+        "fallbackstar" | "selectorstar" | "fallbackwithmemory" | "selectorwithmemory"
+        | "memoryfallback" | "memoryselector" | "memselector" | "memfallback" => {
+            OtherTool::Same(SelectorStar, None)
+        }
+        "sequence" if plain => OtherTool::Same(Sequence, Some(BTCPP_SEQUENCE)),
+        "reactivesequence" if plain => OtherTool::Same(Sequence, None),
+        "sequence" if starred => OtherTool::Same(SequenceStar, None),
+        "sequencestar" | "memorysequence" | "memsequence" => OtherTool::Same(SequenceStar, None),
+        "sequencewithmemory" => OtherTool::Same(
+            SequenceStar,
+            Some(
+                "BehaviorTree.CPP's `SequenceWithMemory` ticks a failed child again on the \
+                  next tick; `sequence*` starts again at the first child after a failure",
+            ),
+        ),
+        "parallel" | "parallelall" => {
+            OtherTool::None("btc has no parallel node: a Cedrata tree ticks one child at a time")
+        }
+        "inverter"
+        | "invert"
+        | "forcesuccess"
+        | "forcefailure"
+        | "succeeder"
+        | "repeat"
+        | "retry"
+        | "retryuntilsuccessful"
+        | "keeprunninguntilfailure"
+        | "timeout"
+        | "delay"
+        | "runonce"
+        | "oneshot"
+        | "decorator" => OtherTool::None(
+            "btc has no decorators: a Cedrata tree is control nodes and modules only",
+        ),
+        _ => return None,
+    })
+}
+
 struct Reader<'a> {
     src: &'a str,
     lex: Lexer<'a>,
@@ -306,7 +379,10 @@ impl<'a> Reader<'a> {
                     self.leaf_args(t)
                 }
             }
-            Tok::Ident => self.leaf_args(t),
+            Tok::Ident => match self.control_like(t) {
+                Some(p) => Err(p),
+                None => self.leaf_args(t),
+            },
             Tok::RBrace => Err(Box::new(
                 self.expected(t, "a node")
                     .with_note("a control node (`sequence`, `selector`, `sequence*`, `selector*`) with a body `{ … }`, or a leaf such as `exploration(tau = 50)`"),
@@ -374,6 +450,66 @@ impl<'a> Reader<'a> {
                 }
             }
         }
+    }
+
+    /// The error for a name written like a control node (`Fallback { … }`, `Sequence* …`,
+    /// `stop { … }`) that is none: the grammar reads a name as a leaf, so what follows
+    /// would otherwise be reported as a misplaced `{`, far from the real mistake.
+    fn control_like(&self, name: Token) -> Option<Box<Problem>> {
+        let mut lex = Lexer {
+            src: self.src,
+            pos: name.span.end,
+        };
+        let next = lex.next();
+        // A `*` right after the name, as in `sequence*`.
+        let star = next.tok == Tok::Other('*') && next.span.start == name.span.end;
+        if next.tok != Tok::LBrace && !star {
+            return None;
+        }
+        let word = self.text(name);
+        let written =
+            shorten(&self.src[name.span.start..if star { next.span.end } else { name.span.end }])
+                .into_owned();
+        let span = Span::new(
+            name.span.start,
+            if star { next.span.end } else { name.span.end },
+        );
+        if crate::catalogue::ModuleId::from_name(word).is_some() {
+            return Some(Box::new(
+                Problem::error("leaf-with-body", span, format!("`{written}` is a leaf: it has no children"))
+                    .with_label("a leaf, not a control node")
+                    .with_note(format!(
+                        "children go inside a control node, e.g. `sequence {{ {word} … }}`; {CONTROL_NODES}"
+                    )),
+            ));
+        }
+        let mut p = Problem::error(
+            "unknown-control-node",
+            span,
+            format!("unknown control node `{written}`"),
+        )
+        .with_label("not a btc control node");
+        match other_tool_control(word, star) {
+            Some(OtherTool::Same(kind, note)) => {
+                p = p.with_note(format!("did you mean `{kind}`?"));
+                if let Some(n) = note {
+                    p = p.with_note(n);
+                }
+            }
+            Some(OtherTool::None(why)) => p = p.with_note(why),
+            None => {
+                let keywords = ControlKind::ALL.map(ControlKind::keyword);
+                let lower = format!(
+                    "{}{}",
+                    word.to_ascii_lowercase(),
+                    if star { "*" } else { "" }
+                );
+                if let Some(s) = crate::check::suggest(&lower, keywords.into_iter()) {
+                    p = p.with_note(format!("did you mean `{s}`?"));
+                }
+            }
+        }
+        Some(Box::new(p.with_note(CONTROL_NODES)))
     }
 
     /// The optional `( params )` after a leaf name.
@@ -587,6 +723,171 @@ mod tests {
             assert!(m.contains(want), "{src:?}: {m}");
             assert_eq!(start, *at, "{src:?}: {m}");
         }
+    }
+
+    /// Control nodes of other tools are named as such, with the btc node that means the
+    /// same, instead of "found `{`" at the brace after them.
+    #[test]
+    fn other_tools_control_nodes_are_named() {
+        // (text, code, message, did you mean, span)
+        type Case<'a> = (&'a str, &'a str, &'a str, Option<&'a str>, (usize, usize));
+        let cases: &[Case] = &[
+            (
+                "Fallback { stop }",
+                "unknown-control-node",
+                "unknown control node `Fallback`",
+                Some("selector"),
+                (0, 8),
+            ),
+            (
+                "selector { fallback { stop } }",
+                "unknown-control-node",
+                "unknown control node `fallback`",
+                Some("selector"),
+                (11, 19),
+            ),
+            (
+                "Selector { stop }",
+                "unknown-control-node",
+                "`Selector`",
+                Some("selector"),
+                (0, 8),
+            ),
+            (
+                "Sequence { stop }",
+                "unknown-control-node",
+                "`Sequence`",
+                Some("sequence"),
+                (0, 8),
+            ),
+            (
+                "ReactiveSequence { stop }",
+                "unknown-control-node",
+                "`ReactiveSequence`",
+                Some("sequence"),
+                (0, 16),
+            ),
+            (
+                "ReactiveFallback { stop }",
+                "unknown-control-node",
+                "`ReactiveFallback`",
+                Some("selector"),
+                (0, 16),
+            ),
+            (
+                "Sequence* { stop }",
+                "unknown-control-node",
+                "`Sequence*`",
+                Some("sequence*"),
+                (0, 9),
+            ),
+            (
+                "Fallback* { stop }",
+                "unknown-control-node",
+                "`Fallback*`",
+                Some("selector*"),
+                (0, 9),
+            ),
+            (
+                "selector { sequence_star { stop } }",
+                "unknown-control-node",
+                "`sequence_star`",
+                Some("sequence*"),
+                (11, 24),
+            ),
+            (
+                "SequenceWithMemory { stop }",
+                "unknown-control-node",
+                "`SequenceWithMemory`",
+                Some("sequence*"),
+                (0, 18),
+            ),
+            (
+                "priority { stop }",
+                "unknown-control-node",
+                "`priority`",
+                Some("selector"),
+                (0, 8),
+            ),
+            (
+                "sequnce { stop }",
+                "unknown-control-node",
+                "`sequnce`",
+                Some("sequence"),
+                (0, 7),
+            ),
+            (
+                "selector { Selecter* { stop } }",
+                "unknown-control-node",
+                "`Selecter*`",
+                Some("selector*"),
+                (11, 20),
+            ),
+            (
+                "Parallel { stop }",
+                "unknown-control-node",
+                "`Parallel`",
+                None,
+                (0, 8),
+            ),
+            (
+                "Inverter { stop }",
+                "unknown-control-node",
+                "`Inverter`",
+                None,
+                (0, 8),
+            ),
+            (
+                "xyzzy { stop }",
+                "unknown-control-node",
+                "`xyzzy`",
+                None,
+                (0, 5),
+            ),
+            (
+                "selector { stop { exploration } }",
+                "leaf-with-body",
+                "`stop` is a leaf",
+                None,
+                (11, 15),
+            ),
+        ];
+        for (src, code, want, mean, (a, b)) in cases {
+            let p = diagnose(src).expect("rejected");
+            assert_eq!(p.code, *code, "{src}: {p:?}");
+            assert!(p.message.contains(want), "{src}: {}", p.message);
+            assert_eq!(p.span, Span::new(*a, *b), "{src}");
+            let suggestion = p.notes.iter().find(|n| n.starts_with("did you mean"));
+            match mean {
+                Some(m) => assert_eq!(suggestion, Some(&format!("did you mean `{m}`?")), "{src}"),
+                None => assert_eq!(suggestion, None, "{src}"),
+            }
+            assert!(
+                p.notes.last().is_some_and(
+                    |n| n.contains("`sequence`, `selector`, `sequence*` and `selector*`")
+                ),
+                "{src}: {:?}",
+                p.notes
+            );
+        }
+        // Tool-specific meanings are explained.
+        let p = diagnose("Fallback { stop }").unwrap();
+        assert!(
+            p.notes.iter().any(|n| n.contains("`selector*`")),
+            "{:?}",
+            p.notes
+        );
+        let p = diagnose("Parallel { stop }").unwrap();
+        assert!(
+            p.notes.iter().any(|n| n.contains("no parallel node")),
+            "{:?}",
+            p.notes
+        );
+        // Through the public parser too.
+        assert_eq!(
+            crate::parse("Fallback { stop }").unwrap_err().code,
+            "unknown-control-node"
+        );
     }
 
     /// The reader and the grammar accept exactly the same texts: checked on mutants of
