@@ -1,5 +1,6 @@
-//! End-to-end: `btc prune` prints the canonical tree without its never-ticked nodes; the
-//! output is a valid tree and a fixpoint (pruning it again changes nothing).
+//! End-to-end: `btc prune` prints the canonical tree without its never-ticked nodes, with
+//! the comments of the nodes it keeps; the output is a valid tree and a fixpoint (pruning
+//! it again changes nothing).
 
 mod common;
 use common::btc;
@@ -11,7 +12,10 @@ fn removes_dead_nodes_and_is_a_fixpoint() {
     let out = btc(&["prune", "-"], DEAD.as_bytes());
     assert_eq!(out.status.code(), Some(0), "{out:?}");
     let pruned = String::from_utf8(out.stdout).expect("utf-8");
-    assert_eq!(pruned, "sequence {\n    exploration(tau = 5)\n}\n");
+    assert_eq!(
+        pruned,
+        "// explores forever: the rest is never ticked\nsequence {\n    exploration(tau = 5)\n}\n"
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("removed 4 never-ticked nodes"), "{err}");
 
@@ -23,6 +27,53 @@ fn removes_dead_nodes_and_is_a_fixpoint() {
     // The result is a valid Cedrata tree.
     let check = btc(&["check", "-"], pruned.as_bytes());
     assert_eq!(check.status.code(), Some(0), "{check:?}");
+}
+
+/// `prune -o FILE` used to print without any comment, erasing the user's notes.
+#[test]
+fn keeps_the_comments_of_the_nodes_it_keeps() {
+    let src = "\
+// MARKER: stop on black, explore elsewhere.
+selector { // root
+    // on the marker
+    sequence* { // unwrapped: only one child is ever ticked
+        black_floor(beta = 0.5) // the condition
+        // closing note
+    }
+    // the default
+    exploration(tau = 5) // never ends
+    // below is never ticked
+    stop // dead
+    // last words
+} // end
+
+// footer
+";
+    let out = btc(&["prune", "-", "--quiet"], src.as_bytes());
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let pruned = String::from_utf8(out.stdout).expect("utf-8");
+    assert_eq!(
+        pruned,
+        "\
+// MARKER: stop on black, explore elsewhere.
+selector { // root
+    // on the marker
+    // unwrapped: only one child is ever ticked
+    black_floor(beta = 0.5) // the condition
+    // closing note
+    // the default
+    exploration(tau = 5) // never ends
+    // last words
+} // end
+
+// footer
+"
+    );
+    // Pruning again, and formatting, change nothing.
+    let again = btc(&["prune", "-", "--quiet"], pruned.as_bytes());
+    assert_eq!(String::from_utf8_lossy(&again.stdout), pruned);
+    let fmt = btc(&["fmt", "-"], pruned.as_bytes());
+    assert_eq!(String::from_utf8_lossy(&fmt.stdout), pruned);
 }
 
 #[test]
@@ -60,7 +111,7 @@ fn writes_a_file_and_rejects_invalid_trees() {
     assert!(out.stdout.is_empty());
     assert_eq!(
         std::fs::read_to_string(&out_path).expect("written"),
-        "sequence {\n    exploration(tau = 5)\n}\n"
+        "// explores forever: the rest is never ticked\nsequence {\n    exploration(tau = 5)\n}\n"
     );
 
     let bad = btc(&["prune", "-"], b"sequence { exploration(tau = 0) }");

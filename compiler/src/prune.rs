@@ -34,7 +34,9 @@ use std::fmt;
 /// What pruning did.
 #[derive(Clone, Debug)]
 pub struct Pruned {
-    /// The pruned tree (spans of kept nodes are those of the original).
+    /// The pruned tree (spans of kept nodes are those of the original, so that
+    /// `bt_grammar::printer::print_derived_with_comments` can put the original's comments
+    /// back).
     pub tree: Tree,
     /// Nodes removed because they are never ticked (each subtree counted in full).
     pub removed: usize,

@@ -14,7 +14,8 @@
 //! - [`parser`]: [`parse`] (permissive rule `file`) and [`parse_strict`] (rule `cedrata`);
 //! - [`mod@check`]: [`check()`] / [`parse_and_check`], the Cedrata constraints and parameter rules;
 //! - [`printer`]: [`print()`], [`print_one_line`], and [`printer::print_with_comments`] for
-//!   `btc fmt`, with [`comments()`] finding the comments of a text;
+//!   `btc fmt` ([`printer::print_derived_with_comments`] for `btc prune`), with
+//!   [`comments()`] finding the comments of a text;
 //! - [`random`]: seedable random valid trees, for GP and for tests.
 //!
 //! Invariants (tests enforce each):

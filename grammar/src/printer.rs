@@ -12,7 +12,7 @@
 
 use crate::catalogue::{Signal, Value};
 use crate::comments::Comment;
-use crate::tree::{Leaf, Node, NodeKind, Tree};
+use crate::tree::{Leaf, Node, NodeKind, Span, Tree};
 use std::fmt::Write;
 
 /// The canonical text of a tree, ending with a newline.
@@ -61,10 +61,74 @@ pub fn value_text(v: Value) -> String {
 /// The canonical text of a tree with `comments` (from [`crate::comments::comments`] of the
 /// text the tree was checked from) put back in place. Without comments it is [`print()`].
 pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
+    let lines = layout_of(tree);
+    let (leading, trailing) = attach(&lines, comments);
+    render(&lines, &leading, &trailing)
+}
+
+/// [`print_with_comments`] for a tree made from `original` by removing nodes and replacing
+/// control nodes by one of their children, each kept node with its span in `original`'s
+/// text (what `btc prune` makes): `comments` are those of that text.
+///
+/// Each comment is attached to a line of `original` as [`print_with_comments`] attaches it
+/// (an own-line comment to the node or `}` after it, an end-of-line comment to the line it
+/// ends), then follows that line:
+/// - a line that is still printed keeps its comments where they were;
+/// - a removed node takes its comments with it (they describe a node that is gone, and
+///   left behind they would seem to describe a neighbour);
+/// - a control node replaced by its child leaves its comments in front of whatever is
+///   printed next (the child, for its first line; what follows it, for its `}`), on
+///   their own lines.
+pub fn print_derived_with_comments(tree: &Tree, original: &Tree, comments: &[Comment]) -> String {
+    let old = layout_of(original);
+    let (old_leading, old_trailing) = attach(&old, comments);
+    let lines = layout_of(tree);
+    let mut leading: Vec<Vec<&Comment>> = vec![Vec::new(); lines.len() + 1];
+    let mut trailing: Vec<Option<&Comment>> = vec![None; lines.len()];
+    // The first printed line at or after source offset `at`.
+    let first_from = |at: usize| lines.partition_point(|l| l.anchor < at);
+    for (i, group) in old_leading.iter().enumerate() {
+        let Some(line) = old.get(i) else {
+            // Comments after the last line.
+            leading[lines.len()].extend(group);
+            break;
+        };
+        let j = first_from(line.anchor);
+        let kept = lines
+            .get(j)
+            .is_some_and(|l| l.anchor == line.anchor && l.kind == line.kind);
+        if kept {
+            leading[j].extend(group);
+            trailing[j] = old_trailing[i];
+            continue;
+        }
+        // Removed with its node: nothing of the node's source text is printed.
+        let k = first_from(line.node.start);
+        if lines.get(k).is_none_or(|l| l.anchor >= line.node.end) {
+            continue;
+        }
+        // A control node replaced by its child: before the next printed line.
+        let next = first_from(line.anchor + 1);
+        leading[next].extend(group);
+        leading[next].extend(old_trailing[i]);
+    }
+    render(&lines, &leading, &trailing)
+}
+
+fn layout_of(tree: &Tree) -> Vec<Line> {
     let mut lines = Vec::new();
     layout(&mut lines, &tree.root, 0);
+    lines
+}
+
+/// The comments before each line (one more group for the end of the file) and the one at
+/// the end of each line.
+type Attached<'c> = (Vec<Vec<&'c Comment>>, Vec<Option<&'c Comment>>);
+
+/// Which line each comment goes with, by its place in the source.
+fn attach<'c>(lines: &[Line], comments: &'c [Comment]) -> Attached<'c> {
     let mut leading: Vec<Vec<&Comment>> = vec![Vec::new(); lines.len() + 1];
-    let mut trailing: Vec<Option<&str>> = vec![None; lines.len()];
+    let mut trailing: Vec<Option<&Comment>> = vec![None; lines.len()];
     for c in comments {
         let at = c.span.start;
         let next = lines.partition_point(|l| l.anchor <= at);
@@ -80,11 +144,16 @@ pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
             // line after it.
             let i = lines.partition_point(|l| l.anchor < at).saturating_sub(1);
             match trailing.get_mut(i) {
-                Some(t @ None) => *t = Some(&c.text),
+                Some(t @ None) => *t = Some(c),
                 _ => leading[(i + 1).min(lines.len())].push(c),
             }
         }
     }
+    (leading, trailing)
+}
+
+/// The lines with their comments.
+fn render(lines: &[Line], leading: &[Vec<&Comment>], trailing: &[Option<&Comment>]) -> String {
     let mut out = String::new();
     for (i, group) in leading.iter().enumerate() {
         let indent = match lines.get(i) {
@@ -108,7 +177,7 @@ pub fn print_with_comments(tree: &Tree, comments: &[Comment]) -> String {
         out.push_str(&line.text);
         if let Some(t) = trailing[i] {
             out.push(' ');
-            out.push_str(t);
+            out.push_str(&t.text);
         }
         out.push('\n');
     }
@@ -132,6 +201,9 @@ struct Line {
     anchor: usize,
     /// End of the source text the line prints.
     end: usize,
+    /// The source text of the node the line belongs to (all of it, for a control node's
+    /// lines).
+    node: Span,
 }
 
 fn layout(lines: &mut Vec<Line>, n: &Node, indent: usize) {
@@ -142,6 +214,7 @@ fn layout(lines: &mut Vec<Line>, n: &Node, indent: usize) {
             kind: LineKind::Leaf,
             anchor: n.span.start,
             end: n.span.end,
+            node: n.span,
         }),
         NodeKind::Control { kind, children } => {
             lines.push(Line {
@@ -150,6 +223,7 @@ fn layout(lines: &mut Vec<Line>, n: &Node, indent: usize) {
                 kind: LineKind::Open,
                 anchor: n.span.start,
                 end: n.span.start,
+                node: n.span,
             });
             for c in children {
                 layout(lines, c, indent + 1);
@@ -160,6 +234,7 @@ fn layout(lines: &mut Vec<Line>, n: &Node, indent: usize) {
                 kind: LineKind::Close,
                 anchor: n.span.end.saturating_sub(1),
                 end: n.span.end,
+                node: n.span,
             });
         }
     }
@@ -235,6 +310,46 @@ mod tests {
         let want = "// strategy\n// two lines\n\nselector { // root\n    sequence {\n        black_floor(beta = 1.0) // on black\n\n        // then\n        emit_signal(s = 1)\n        // closing\n    }\n    // inside\n    exploration(tau = 5)\n} // end\n\n// footer\n";
         assert_eq!(fmt(src), want);
         assert_eq!(fmt(want), want, "idempotent");
+    }
+
+    /// A tree made of `original`'s nodes (as prune makes it), printed with its comments.
+    #[test]
+    fn derived_trees_keep_the_comments_of_kept_nodes() {
+        let src = "// strategy\nsequence { // root\n    // walk\n    exploration(tau = 5) // forever\n    // never reached\n    selector {\n        black_floor(beta = 0.5) // dead\n        stop\n    }\n    // end\n} // done\n\n// footer\n";
+        let t = parse_and_check(src).unwrap();
+        let mut root = t.root.clone();
+        if let NodeKind::Control { children, .. } = &mut root.kind {
+            children.truncate(1);
+        }
+        let derived = Tree::new(root);
+        let out = print_derived_with_comments(&derived, &t, &crate::comments::comments(src));
+        assert_eq!(
+            out,
+            "// strategy\nsequence { // root\n    // walk\n    exploration(tau = 5) // forever\n    // end\n} // done\n\n// footer\n"
+        );
+        // Nothing removed: the same as fmt.
+        assert_eq!(
+            print_derived_with_comments(&t, &t, &crate::comments::comments(src)),
+            fmt(src)
+        );
+
+        // A control node replaced by its only child leaves its comments around the child.
+        let src = "sequence { // outer\n    selector* { // inner\n        black_floor(beta = 0.5)\n        // closing\n    } // after inner\n    stop\n}\n";
+        let t = parse_and_check(src).unwrap();
+        let kids = t.root.children();
+        let derived = Tree::new(Node {
+            kind: NodeKind::Control {
+                kind: crate::ControlKind::Sequence,
+                children: vec![kids[0].children()[0].clone(), kids[1].clone()],
+            },
+            span: t.root.span,
+        });
+        let out = print_derived_with_comments(&derived, &t, &crate::comments::comments(src));
+        assert_eq!(
+            out,
+            "sequence { // outer\n    // inner\n    black_floor(beta = 0.5)\n    // closing\n    // after inner\n    stop\n}\n"
+        );
+        assert_eq!(fmt(&out), out, "already in fmt's form");
     }
 
     #[test]

@@ -13,6 +13,8 @@ use std::path::Path;
 pub struct Loaded {
     pub name: String,
     pub tree: Tree,
+    /// The text the tree was checked from (for its comments).
+    pub text: String,
 }
 
 /// Reads `path` (`-` for stdin) as text; the error is already reported: exit 2 when it
@@ -33,7 +35,7 @@ pub fn read_text(path: &str, format: Format) -> Result<(String, String), u8> {
 pub fn load_tree(path: &str, format: Format) -> Result<Loaded, u8> {
     let (name, text) = read_text(path, format)?;
     match bt_grammar::parse_and_check(&text) {
-        Ok(tree) => Ok(Loaded { name, tree }),
+        Ok(tree) => Ok(Loaded { name, tree, text }),
         Err(problems) => {
             diagnostics::emit(
                 Source {

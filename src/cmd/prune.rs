@@ -2,9 +2,11 @@
 //! single-child control nodes unwrapped where that cannot change behaviour). The pruned
 //! tree gives the same run as the original for every seed; `prune` is idempotent.
 //!
-//! The tree goes to stdout (or `-o FILE`), a one-line summary to stderr. Exit codes: 0, 1
-//! for an invalid tree (diagnostics printed) or when nothing would remain, 2 on usage
-//! errors.
+//! The tree goes to stdout (or `-o FILE`) in `btc fmt`'s form, with the comments of the
+//! nodes it keeps (those of removed nodes go with them: see
+//! [`bt_grammar::printer::print_derived_with_comments`]); a one-line summary goes to
+//! stderr. Exit codes: 0, 1 for an invalid tree (diagnostics printed) or when nothing
+//! would remain, 2 on usage errors.
 
 use bt_compiler::diagnostics::Format;
 use bt_compiler::prune::prune;
@@ -44,7 +46,12 @@ pub fn run(args: Args) -> u8 {
             return super::REJECTED;
         }
     };
-    if let Err(code) = super::input::write_output(&args.output, &bt_grammar::print(&pruned.tree)) {
+    let text = bt_grammar::printer::print_derived_with_comments(
+        &pruned.tree,
+        &loaded.tree,
+        &bt_grammar::comments(&loaded.text),
+    );
+    if let Err(code) = super::input::write_output(&args.output, &text) {
         return code;
     }
     if !args.quiet {
