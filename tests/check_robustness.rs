@@ -191,6 +191,54 @@ fn a_long_identifier_is_shortened_in_messages() {
     assert!(out.stdout.len() < 10_000, "message holds the whole name");
 }
 
+/// No byte of the input reaches the terminal raw: an escape sequence in a file used to
+/// retitle the terminal window (and the caret sat one column off).
+#[test]
+fn escape_sequences_in_a_file_are_shown_escaped() {
+    let src = b"selector { stop \x1b]0;PWNED\x07 }\n";
+    let p = temp_file("escape.bt", src);
+    let out = btc(&["check", p.to_str().expect("path")], b"");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        !out.stderr.contains(&0x1b) && !out.stderr.contains(&0x07),
+        "{out:?}"
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(r"U+001B"), "{stderr}");
+    assert!(stderr.contains(":1:17"), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.contains(r"selector { stop \u{1b}]0;PWNED\u{7} }"))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    let column = |l: &str, pat: &str| l[..l.find(pat).expect(pat)].chars().count();
+    assert_eq!(
+        column(lines[at + 1], "^"),
+        column(lines[at], r"\u{1b}"),
+        "caret under the escape: {stderr}"
+    );
+}
+
+/// A megabyte number is quoted by its first 40 digits, in the message and the excerpt
+/// (it used to be printed whole twice: once in the line, once as carets).
+#[test]
+fn a_megabyte_number_is_shortened_in_the_excerpt() {
+    let src = format!(
+        "selector {{ exploration(tau = {}) }}\n",
+        "1".repeat(1_000_000)
+    );
+    let p = temp_file("number.bt", src.as_bytes());
+    let out = btc(&["check", p.to_str().expect("path")], b"");
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.len() < 1_000, "{} bytes", stderr.len());
+    assert!(stderr.contains("out-of-domain"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("= {}…", "1".repeat(40))),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn empty_and_blank_files() {
     for src in ["", "   \n\n", "// just a comment\n"] {

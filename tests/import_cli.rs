@@ -258,3 +258,35 @@ fn bytes_that_are_not_text_are_rejected_with_a_diagnostic() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("invalid-utf8"), "{}", stderr(&out));
 }
+
+/// A binary file given as XML: its bytes are shown escaped and briefly (they used to reach
+/// the terminal raw, control characters and all).
+#[test]
+fn a_binary_file_is_shown_escaped() {
+    let mut bytes =
+        b"\x7fELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0\x1b]0;PWNED\x07\x97".to_vec();
+    bytes.extend((0..=255u8).cycle().take(4000));
+    let out = btc(&["import", "--from", "btcpp", "-"], &bytes);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("invalid-utf8"), "{err}");
+    assert!(
+        !err.chars().any(|c| c.is_control() && c != '\n'),
+        "a control character reached the terminal: {err:?}"
+    );
+    assert!(err.contains(r"\u{1b}]0;PWNED\u{7}�"), "{err}");
+    assert!(err.contains("<stdin>:1:35"), "{err}");
+    assert!(err.lines().all(|l| l.chars().count() < 200), "{err}");
+    // An escape in an XML attribute, quoted in a message.
+    let out = btc(
+        &["import", "--from", "btcpp", "-"],
+        "<root BTCPP_format=\"4\"><BehaviorTree ID=\"A\"><Sequence><Exploration tau=\"{\u{9b}31m}\"/></Sequence></BehaviorTree></root>".as_bytes(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(!err.contains('\u{9b}'), "{err:?}");
+    assert!(
+        err.contains(r"`tau` reads the blackboard entry `{\u{9b}31m}`"),
+        "{err}"
+    );
+}

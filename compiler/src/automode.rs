@@ -73,6 +73,7 @@ pub mod lexer;
 use bt_grammar::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamSpec, ParamType, Signal, Value};
 use bt_grammar::check::describe_domain;
+use bt_grammar::problem::shorten;
 use bt_grammar::{ControlKind, Node, NodeKind, Problem, Severity, Span, Tree};
 use lexer::{Token, TokenKind, ACTION_KEYS, CONDITION_KEYS};
 use std::fmt::Write;
@@ -371,7 +372,7 @@ struct Parser<'s> {
 
 /// A short description of a token for messages.
 fn describe(t: &Token) -> String {
-    format!("`{}`", t.text)
+    format!("`{}`", shorten(t.text))
 }
 
 fn join(a: Span, b: Span) -> Span {
@@ -454,7 +455,7 @@ impl<'s> Parser<'s> {
                     Problem::error(
                         "expected-integer",
                         t.span,
-                        format!("{what} is a whole number, found `{}`", t.text),
+                        format!("{what} is a whole number, found `{}`", shorten(t.text)),
                     )
                     .with_label("not an integer"),
                 );
@@ -834,7 +835,7 @@ impl<'s> Parser<'s> {
                         Problem::error(
                             "expected-number",
                             at,
-                            format!("expected a number after `{}`{found}", t.text),
+                            format!("expected a number after `{}`{found}", shorten(t.text)),
                         )
                         .with_label("not a number"),
                     );
@@ -901,7 +902,10 @@ impl<'s> Parser<'s> {
                     Problem::error(
                         "expected-integer",
                         mval.span,
-                        format!("a module id is a whole number, found `{}`", mval.text),
+                        format!(
+                            "a module id is a whole number, found `{}`",
+                            shorten(mval.text)
+                        ),
                     )
                     .with_label("not an integer"),
                 );
@@ -1072,7 +1076,7 @@ fn duplicate(t: &Token, first: Span) -> Problem {
     Problem::error(
         "duplicate-parameter",
         t.span,
-        format!("`{}` is given twice", t.text),
+        format!("`{}` is given twice", shorten(t.text)),
     )
     .with_label("second definition")
     .with_secondary(first, "first defined here")
@@ -1097,7 +1101,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
         _ => {
             return Err(err(
                 "out-of-domain",
-                format!("`{}` is out of range", tok.text),
+                format!("`{}` is out of range", shorten(tok.text)),
                 "not a finite number",
             ))
         }
@@ -1107,7 +1111,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
             if v.fract() != 0.0 {
                 return Err(err(
                     "expected-integer",
-                    format!("`{name}` is an integer, found `{}`", tok.text),
+                    format!("`{name}` is an integer, found `{}`", shorten(tok.text)),
                     "not an integer",
                 )
                 .with_note(format!("AutoMoDe would truncate it to {}", v.trunc())));
@@ -1115,7 +1119,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
             if v < min as f64 || v > max as f64 {
                 return Err(err(
                     "out-of-domain",
-                    format!("`--{key} {}` is out of range", tok.text),
+                    format!("`--{key} {}` is out of range", shorten(tok.text)),
                     "out of range",
                 ));
             }
@@ -1125,7 +1129,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
             if v < min || v > max {
                 return Err(err(
                     "out-of-domain",
-                    format!("`--{key} {}` is out of range", tok.text),
+                    format!("`--{key} {}` is out of range", shorten(tok.text)),
                     "out of range",
                 ));
             }
@@ -1136,7 +1140,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
             if v.fract() != 0.0 {
                 return Err(err(
                     "expected-integer",
-                    format!("a signal is an integer, found `{}`", tok.text),
+                    format!("a signal is an integer, found `{}`", shorten(tok.text)),
                     "not a signal",
                 ));
             }
@@ -1150,7 +1154,7 @@ fn convert(spec: &ParamSpec, module: ModuleId, key: &str, tok: &Token) -> Result
                 "out-of-domain",
                 format!(
                     "`--{key} {}` is not a signal {} accepts",
-                    tok.text,
+                    shorten(tok.text),
                     module.name()
                 ),
                 "out of range",

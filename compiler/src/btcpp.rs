@@ -66,6 +66,7 @@ use bt_grammar::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamType, CATALOGUE};
 use bt_grammar::check::describe_domain;
 use bt_grammar::printer::value_text;
+use bt_grammar::problem::shorten;
 use bt_grammar::{ControlKind, Node, NodeKind, Problem, Severity, Span, Tree};
 use std::fmt::Write;
 
@@ -113,6 +114,14 @@ pub fn module_of_leaf_id(id: &str) -> Option<ModuleId> {
     ModuleId::ALL
         .into_iter()
         .find(|m| leaf_id(*m) == id || m.name() == id)
+}
+
+/// An XML parser's message cut to 200 characters: it can quote names of any length.
+fn shorten_message(m: &str) -> String {
+    match m.char_indices().nth(200) {
+        None => m.to_string(),
+        Some((cut, _)) => format!("{}…", &m[..cut]),
+    }
 }
 
 /// Why a BT.CPP node that is not a btc node cannot be imported, for the ones users meet.
@@ -266,7 +275,7 @@ pub fn parse_syntax(src: &str) -> (Option<SyntaxTree>, Vec<Problem>) {
                 Problem::error(
                     "xml-syntax",
                     Span::new(at, at),
-                    format!("not well-formed XML: {e}"),
+                    format!("not well-formed XML: {}", shorten_message(&e.to_string())),
                 )
                 .with_label("here"),
             );
@@ -281,7 +290,7 @@ pub fn parse_syntax(src: &str) -> (Option<SyntaxTree>, Vec<Problem>) {
                 head(&root),
                 format!(
                     "a BehaviorTree.CPP file has a `<root>` element, found `<{}>`",
-                    root.tag_name().name()
+                    shorten(root.tag_name().name())
                 ),
             )
             .with_label("expected `<root BTCPP_format=\"4\">`"),
@@ -294,7 +303,7 @@ pub fn parse_syntax(src: &str) -> (Option<SyntaxTree>, Vec<Problem>) {
                 Problem::error(
                     "unsupported-format",
                     span(a.range_value()),
-                    format!("BTCPP_format {} is not supported", a.value()),
+                    format!("BTCPP_format {} is not supported", shorten(a.value())),
                 )
                 .with_label("expected 4"),
             );
@@ -313,7 +322,10 @@ pub fn parse_syntax(src: &str) -> (Option<SyntaxTree>, Vec<Problem>) {
                     Problem::error(
                         "missing-tree",
                         span(a.range_value()),
-                        format!("no `<BehaviorTree ID=\"{}\">` in this file", a.value()),
+                        format!(
+                            "no `<BehaviorTree ID=\"{}\">` in this file",
+                            shorten(a.value())
+                        ),
                     )
                     .with_label("not found"),
                 );
@@ -485,7 +497,10 @@ fn lower(n: &roxmltree::Node, depth: usize, problems: &mut Vec<Problem>) -> Opti
                 Problem::error(
                     "script-not-supported",
                     span(a.range_qname()),
-                    format!("`{an}` (a BehaviorTree.CPP pre/post condition) has no btc equivalent"),
+                    format!(
+                        "`{}` (a BehaviorTree.CPP pre/post condition) has no btc equivalent",
+                        shorten(an)
+                    ),
                 )
                 .with_label("not supported")
                 .with_note("btc nodes have no scripting; remove the attribute"),
@@ -499,7 +514,11 @@ fn lower(n: &roxmltree::Node, depth: usize, problems: &mut Vec<Problem>) -> Opti
                 Problem::error(
                     "blackboard-not-supported",
                     span(a.range_value()),
-                    format!("`{an}` reads the blackboard entry `{v}`"),
+                    format!(
+                        "`{}` reads the blackboard entry `{}`",
+                        shorten(an),
+                        shorten(v)
+                    ),
                 )
                 .with_label("not a constant")
                 .with_note("btc parameters are constants: write the value"),
@@ -526,7 +545,7 @@ fn lower(n: &roxmltree::Node, depth: usize, problems: &mut Vec<Problem>) -> Opti
                 Problem::error(
                     "unexpected-attribute",
                     p.name_span,
-                    format!("`{name}` takes no `{}` port", p.name),
+                    format!("`{name}` takes no `{}` port", shorten(&p.name)),
                 )
                 .with_label("not a port of a control node"),
             );
@@ -590,11 +609,15 @@ fn lower(n: &roxmltree::Node, depth: usize, problems: &mut Vec<Problem>) -> Opti
         Some(why) => Problem::error(
             "not-expressible",
             name_span,
-            format!("`{name}` cannot be expressed in Cedrata"),
+            format!("`{}` cannot be expressed in Cedrata", shorten(&name)),
         )
         .with_label("no btc equivalent")
         .with_note(why),
-        None => Problem::error("unknown-node", name_span, format!("unknown node `{name}`"))
+        None => Problem::error(
+            "unknown-node",
+            name_span,
+            format!("unknown node `{}`", shorten(&name)),
+        )
             .with_label("neither a Cedrata module nor a control node")
             .with_note(format!(
                 "the control nodes are ReactiveSequence, ReactiveFallback, Sequence and Fallback; the modules are {}",

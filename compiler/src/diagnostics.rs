@@ -15,11 +15,17 @@
 //! characters; `start`/`end` are byte offsets. Spans are clamped to the text and moved to a
 //! character boundary, so a problem at the end of the file or with an empty span renders
 //! like any other.
+//!
+//! The human form never writes a byte of the input raw: control and invisible characters
+//! are shown `\u{1b}`-style (with the caret under the escape and the column still that of
+//! the source), and a long line or label is shown as an excerpt of its first characters.
 
-use bt_grammar::{Problem, Severity};
+use bt_grammar::problem::{escaped_char, is_unsafe};
+use bt_grammar::{escape, Problem, Severity, Span};
 use codespan_reporting::diagnostic::{Diagnostic, Label};
-use codespan_reporting::files::SimpleFile;
+use codespan_reporting::files::Error as FilesError;
 use codespan_reporting::term::{self, termcolor};
+use std::borrow::Cow;
 use std::io::{IsTerminal, Write};
 use std::ops::Range;
 
@@ -74,30 +80,38 @@ pub fn render_human(source: Source<'_>, problems: &[Problem]) -> String {
 /// generated file would only bury them.
 pub const MAX_HUMAN: usize = 100;
 
-/// Lines longer than this (bytes) are shown as an excerpt around the label, not whole:
-/// codespan would print the full line once per diagnostic.
+/// Lines longer than this (bytes, as shown: escapes count their length) are shown as an
+/// excerpt around the label, not whole: codespan would print the full line once per
+/// diagnostic.
 pub const LONG_LINE: usize = 400;
 
 /// Writes the human form to any colour-capable writer.
+///
+/// Nothing of the input reaches the writer unescaped: control characters and invisible
+/// ones ([`bt_grammar::problem::is_unsafe`]) in the source lines, the file name, messages,
+/// labels and notes are written `\u{1b}`-style, with carets under what they escape and
+/// columns still counted in characters of the source (as in the JSON form).
 pub fn write_human(
     w: &mut dyn termcolor::WriteColor,
     source: Source<'_>,
     problems: &[Problem],
 ) -> std::io::Result<()> {
-    let file = SimpleFile::new(source.name, source.text);
     let index = LineIndex::new(source.text);
+    let shown = Shown::new(source.text);
+    let file = ShownFile::new(source, &shown, &index);
     let config = term::Config::default();
+    // The length of a line as shown (escapes lengthen it).
+    let shown_len = |span: Span| {
+        let line = index.line_range(clamp(source.text, span.range()).start);
+        shown.to_shown(line.end) - shown.to_shown(line.start)
+    };
     for p in problems.iter().take(MAX_HUMAN) {
-        let r = clamp(source.text, p.span.range());
-        let line = index.line_range(r.start);
-        let long = line.len() > LONG_LINE
-            || p.secondary.iter().any(|(s, _)| {
-                index.line_range(clamp(source.text, s.range()).start).len() > LONG_LINE
-            });
+        let long = shown_len(p.span) > LONG_LINE
+            || p.secondary.iter().any(|(s, _)| shown_len(*s) > LONG_LINE);
         if long {
             write_excerpt(w, source, &index, p)?;
         } else {
-            let d = to_codespan(source.text, p);
+            let d = shown_diagnostic(source.text, &shown, p);
             term::emit(w, &config, &file, &d).map_err(|e| std::io::Error::other(e.to_string()))?;
         }
     }
@@ -106,11 +120,15 @@ pub fn write_human(
             w,
             "note: {} more diagnostics for `{}` not shown (`--format json` lists every one)\n",
             problems.len() - MAX_HUMAN,
-            source.name
+            escape(source.name)
         )?;
     }
     Ok(())
 }
+
+/// Most characters of a label's text an excerpt shows (a 1 MB number is shown by its
+/// first characters and `…`).
+const EXCERPT_SPAN: usize = 40;
 
 /// A diagnostic whose line is too long to print: location, an excerpt of about 80
 /// characters around the primary label with a caret, and the notes.
@@ -123,32 +141,219 @@ fn write_excerpt(
     let text = source.text;
     let r = clamp(text, p.span.range());
     let (line, column) = index.line_column(r.start);
-    let line_range = index.line_range(r.start);
-    let from = floor_boundary(text, r.start.saturating_sub(40).max(line_range.start));
-    let to = ceil_boundary(text, (r.end.max(r.start + 1) + 40).min(line_range.end));
+    let mut line_range = index.line_range(r.start);
+    if text[line_range.clone()].ends_with('\r') {
+        line_range.end -= 1;
+    }
+    let r = r.start.min(line_range.end)..r.end.min(line_range.end);
+    // The label's text, cut after its first characters.
+    let span_end = text[r.clone()]
+        .char_indices()
+        .nth(EXCERPT_SPAN)
+        .map_or(r.end, |(i, _)| r.start + i);
+    // About 40 characters as shown (an escape counts its length) on each side.
+    let width = |c: char| {
+        if is_unsafe(c) {
+            escaped_char(c).len()
+        } else {
+            1
+        }
+    };
+    let mut from = r.start;
+    let mut room = 40;
+    for c in text[line_range.start..r.start].chars().rev() {
+        if width(c) > room {
+            break;
+        }
+        room -= width(c);
+        from -= c.len_utf8();
+    }
+    let mut to = span_end;
+    if span_end == r.end {
+        let mut room = 40 + usize::from(r.start == r.end);
+        for c in text[r.end..line_range.end].chars() {
+            if width(c) > room {
+                break;
+            }
+            room -= width(c);
+            to += c.len_utf8();
+        }
+    }
     let before = if from > line_range.start { "…" } else { "" };
     let after = if to < line_range.end { "…" } else { "" };
-    let excerpt: String = text[from..to]
-        .chars()
-        .map(|c| if c == '\t' { ' ' } else { c })
-        .collect();
-    let pad = before.chars().count() + text[from..r.start].chars().count();
-    let width = text[r.start..r.end.min(to)].chars().count().max(1);
+    let shown = |s: &str| -> String {
+        s.chars()
+            .map(|c| match c {
+                '\t' => " ".to_string(),
+                c if is_unsafe(c) => escaped_char(c),
+                c => c.to_string(),
+            })
+            .collect()
+    };
+    let pad = before.chars().count() + shown(&text[from..r.start]).chars().count();
+    let width = shown(&text[r.start..span_end]).chars().count().max(1);
     let kind = p.severity.as_str();
-    writeln!(w, "{kind}[{}]: {}", p.code, p.message)?;
-    writeln!(w, "  ┌─ {}:{line}:{column}", source.name)?;
-    writeln!(w, "  │ {before}{excerpt}{after}")?;
+    writeln!(w, "{kind}[{}]: {}", p.code, escape(&p.message))?;
+    writeln!(w, "  ┌─ {}:{line}:{column}", escape(source.name))?;
+    writeln!(w, "  │ {before}{}{after}", shown(&text[from..to]))?;
     writeln!(
         w,
         "  │ {}{} {}",
         " ".repeat(pad),
         "^".repeat(width),
-        p.label
+        escape(&p.label)
     )?;
     for n in &p.notes {
-        writeln!(w, "  = {n}")?;
+        writeln!(w, "  = {}", escape(n))?;
     }
     writeln!(w)
+}
+
+/// The codespan diagnostic of `p` over the [`Shown`] text: spans moved to where the
+/// source bytes are shown, messages escaped.
+fn shown_diagnostic(text: &str, shown: &Shown<'_>, p: &Problem) -> Diagnostic<()> {
+    let d = match p.severity {
+        Severity::Error => Diagnostic::error(),
+        Severity::Warning => Diagnostic::warning(),
+    };
+    let range = |r: Range<usize>| {
+        let r = clamp(text, r);
+        shown.to_shown(r.start)..shown.to_shown(r.end)
+    };
+    let mut labels = vec![Label::primary((), range(p.span.range())).with_message(escape(&p.label))];
+    for (span, msg) in &p.secondary {
+        labels.push(Label::secondary((), range(span.range())).with_message(escape(msg)));
+    }
+    d.with_code(p.code)
+        .with_message(escape(&p.message))
+        .with_labels(labels)
+        .with_notes(p.notes.iter().map(|n| escape(n).into_owned()).collect())
+}
+
+/// A source text as the human form shows it: [`is_unsafe`] characters escaped, except a
+/// CR before a newline (codespan drops it with the line end), with the map between byte
+/// offsets of the source and of the shown text.
+struct Shown<'a> {
+    text: Cow<'a, str>,
+    /// Each escaped character, in order: (source offset, source length, shown offset,
+    /// shown length).
+    escapes: Vec<(usize, usize, usize, usize)>,
+}
+
+impl<'a> Shown<'a> {
+    fn new(src: &'a str) -> Shown<'a> {
+        let unsafe_at = |i: usize, c: char| {
+            is_unsafe(c) && !(c == '\r' && src.as_bytes().get(i + 1) == Some(&b'\n'))
+        };
+        if !src.char_indices().any(|(i, c)| unsafe_at(i, c)) {
+            return Shown {
+                text: Cow::Borrowed(src),
+                escapes: Vec::new(),
+            };
+        }
+        let mut text = String::with_capacity(src.len() + 16);
+        let mut escapes = Vec::new();
+        for (i, c) in src.char_indices() {
+            if unsafe_at(i, c) {
+                let e = escaped_char(c);
+                escapes.push((i, c.len_utf8(), text.len(), e.len()));
+                text.push_str(&e);
+            } else {
+                text.push(c);
+            }
+        }
+        Shown {
+            text: Cow::Owned(text),
+            escapes,
+        }
+    }
+
+    /// The shown offset of source offset `at` (a character boundary).
+    fn to_shown(&self, at: usize) -> usize {
+        match self.escapes.partition_point(|e| e.0 < at).checked_sub(1) {
+            None => at,
+            Some(i) => {
+                let (s, sl, t, tl) = self.escapes[i];
+                (at.max(s + sl) - (s + sl)) + t + tl
+            }
+        }
+    }
+
+    /// The source offset shown at `at` (inside an escape: the escaped character).
+    fn to_source(&self, at: usize) -> usize {
+        match self.escapes.partition_point(|e| e.2 < at).checked_sub(1) {
+            None => at,
+            Some(i) => {
+                let (s, sl, t, tl) = self.escapes[i];
+                if at < t + tl {
+                    s
+                } else {
+                    at - (t + tl) + s + sl
+                }
+            }
+        }
+    }
+}
+
+/// The file codespan renders: the [`Shown`] text, with columns counted in the source.
+struct ShownFile<'a> {
+    name: Cow<'a, str>,
+    shown: &'a Shown<'a>,
+    index: &'a LineIndex<'a>,
+    line_starts: Vec<usize>,
+}
+
+impl<'a> ShownFile<'a> {
+    fn new(source: Source<'a>, shown: &'a Shown<'a>, index: &'a LineIndex<'a>) -> ShownFile<'a> {
+        ShownFile {
+            name: escape(source.name),
+            shown,
+            index,
+            line_starts: codespan_reporting::files::line_starts(&shown.text).collect(),
+        }
+    }
+}
+
+impl<'f> codespan_reporting::files::Files<'f> for ShownFile<'_> {
+    type FileId = ();
+    type Name = &'f str;
+    type Source = &'f str;
+
+    fn name(&'f self, _: ()) -> Result<&'f str, FilesError> {
+        Ok(&self.name)
+    }
+
+    fn source(&'f self, _: ()) -> Result<&'f str, FilesError> {
+        Ok(&self.shown.text)
+    }
+
+    fn line_index(&'f self, _: (), byte_index: usize) -> Result<usize, FilesError> {
+        Ok(self
+            .line_starts
+            .partition_point(|&s| s <= byte_index)
+            .saturating_sub(1))
+    }
+
+    fn line_range(&'f self, _: (), line_index: usize) -> Result<Range<usize>, FilesError> {
+        let start = |i: usize| match i.cmp(&self.line_starts.len()) {
+            std::cmp::Ordering::Less => Ok(self.line_starts[i]),
+            std::cmp::Ordering::Equal => Ok(self.shown.text.len()),
+            std::cmp::Ordering::Greater => Err(FilesError::LineTooLarge {
+                given: i,
+                max: self.line_starts.len() - 1,
+            }),
+        };
+        Ok(start(line_index)?..start(line_index + 1)?)
+    }
+
+    fn column_number(
+        &'f self,
+        _: (),
+        _line_index: usize,
+        byte_index: usize,
+    ) -> Result<usize, FilesError> {
+        Ok(self.index.line_column(self.shown.to_source(byte_index)).1)
+    }
 }
 
 /// The codespan-reporting diagnostic of one problem.
@@ -393,6 +598,112 @@ mod tests {
         assert!(out.contains("t.bt:1:1030"), "{out}");
         assert!(out.contains("stop stop exploration(tau = 0) }"), "{out}");
         assert!(out.lines().all(|l| l.chars().count() < 200), "{out}");
+    }
+
+    /// The column of the first `^` in the line after the one holding `needle`, and of
+    /// `needle` in its line (both in characters).
+    fn caret_under(out: &str, needle: &str) -> (usize, usize) {
+        let lines: Vec<&str> = out.lines().collect();
+        let i = lines.iter().position(|l| l.contains(needle)).expect(needle);
+        let at = |l: &str, pat: &str| l[..l.find(pat).expect(pat)].chars().count();
+        (at(lines[i + 1], "^"), at(lines[i], needle))
+    }
+
+    #[test]
+    fn control_characters_are_escaped_and_carets_stay_under_them() {
+        let text = "selector { stop \x1b]0;PWNED\x07 }\n";
+        let ps = vec![bt_grammar::parse(text).unwrap_err()];
+        let out = render_human(src(text), &ps);
+        assert!(!out.contains(['\x1b', '\x07']), "{out:?}");
+        assert!(
+            out.contains(r"selector { stop \u{1b}]0;PWNED\u{7} }"),
+            "{out}"
+        );
+        // The column is the source's (as in JSON), the caret under the escape.
+        assert!(out.contains("t.bt:1:17"), "{out}");
+        assert_eq!(to_json(src(text), &ps[0])["column"], 17);
+        let (caret, escape) = caret_under(&out, r"\u{1b}");
+        assert_eq!(caret, escape, "{out}");
+        // A label after an escape is still under its text.
+        let text = "selector {\x1b\x1b exploration(tau = 0) }";
+        let ps = bt_grammar::parse("selector { exploration(tau = 0) }")
+            .map(|t| bt_grammar::check(&t).1)
+            .unwrap();
+        let p = Problem {
+            span: Span::new(31, 32),
+            ..ps[0].clone()
+        };
+        let out = render_human(src(text), std::slice::from_ref(&p));
+        let (caret, zero) = caret_under(&out, "0) }");
+        assert_eq!(caret, zero, "{out}");
+        assert!(out.contains("t.bt:1:32"), "{out}");
+    }
+
+    #[test]
+    fn messages_names_and_excerpts_are_escaped() {
+        let p = Problem::error("x", Span::new(0, 1), "bad \x1b[31m")
+            .with_label("l\x07")
+            .with_secondary(Span::new(0, 1), "s\x1b")
+            .with_note("n\u{202e}");
+        let name = "evil\x1b]0;x\x07.bt";
+        for text in ["a\x1b", &format!("\x1b{}", "x".repeat(1000))] {
+            let out = render_human(Source { name, text }, std::slice::from_ref(&p));
+            assert!(!out.contains(['\x1b', '\x07', '\u{202e}']), "{out:?}");
+            assert!(out.contains(r"evil\u{1b}]0;x\u{7}.bt:1:1"), "{out}");
+            assert!(out.contains(r"bad \u{1b}[31m"), "{out}");
+            assert!(out.contains(r"n\u{202e}"), "{out}");
+        }
+    }
+
+    #[test]
+    fn a_line_of_binary_is_shown_as_a_short_excerpt() {
+        // 300 bytes, but 1 500 characters once escaped.
+        let text = format!("{}\u{fffd}{}", "\0".repeat(150), "\x01".repeat(150));
+        let p = Problem::error(
+            "invalid-utf8",
+            Span::new(150, 153),
+            "the file is not valid UTF-8",
+        )
+        .with_label("byte 0x97 at offset 150");
+        let out = render_human(src(&text), std::slice::from_ref(&p));
+        assert!(out.lines().all(|l| l.chars().count() < 120), "{out}");
+        assert!(out.contains(r"…\u{0}\u{0}"), "{out}");
+        let (caret, bad) = caret_under(&out, "\u{fffd}");
+        assert_eq!(caret, bad, "{out}");
+    }
+
+    #[test]
+    fn crlf_line_ends_are_not_escaped() {
+        let text = "selector {\r\n    exploration(tau = 0)\r\n}\r\n";
+        let ps = bt_grammar::parse_and_check(text).unwrap_err();
+        let out = render_human(src(text), &ps);
+        assert!(!out.contains(r"\u{d}") && !out.contains('\r'), "{out:?}");
+        assert!(out.contains("t.bt:2:23"), "{out}");
+        let long = format!(
+            "selector {{ {}exploration(tau = 0) }}\r\n",
+            "stop ".repeat(200)
+        );
+        let ps = bt_grammar::parse_and_check(&long).unwrap_err();
+        let out = render_human(src(&long), &ps);
+        assert!(!out.contains(r"\u{d}") && !out.contains('\r'), "{out:?}");
+    }
+
+    #[test]
+    fn a_megabyte_literal_is_shown_by_its_first_characters() {
+        let text = format!(
+            "selector {{ exploration(tau = {}) }}\n",
+            "1".repeat(1_000_000)
+        );
+        let ps = bt_grammar::parse_and_check(&text).unwrap_err();
+        let out = render_human(src(&text), &ps);
+        assert!(out.len() < 1000, "{} bytes: {}", out.len(), &out[..300]);
+        assert!(out.contains(&format!("tau = {}…", "1".repeat(40))), "{out}");
+        let (caret, number) = caret_under(&out, "(tau = 1111");
+        assert_eq!(caret, number + 7, "{out}");
+        assert!(
+            out.contains(&format!("{} out of range", "^".repeat(40))),
+            "{out}"
+        );
     }
 
     #[test]

@@ -24,8 +24,9 @@
 //! - no input panics, overflows the stack or takes more than linear time: texts are at most
 //!   [`parser::MAX_SOURCE_LEN`] bytes, brace nesting is bounded before pest recurses
 //!   ([`parser::MAX_NESTING`]), numbers are kept as text until checked (a 30-digit number
-//!   is a domain error, not an overflow), names are shortened in messages, and each
-//!   structural rule is reported once per node, not once per extra child;
+//!   is a domain error, not an overflow), names are shortened (and control characters
+//!   escaped) in messages, and each structural rule is reported once per node, not once
+//!   per extra child;
 //! - a syntax error says in words what was expected where (the `syntax` reader, which
 //!   accepts exactly what the grammar accepts), never a list of grammar rules;
 //! - [`check()`] reports every problem of a file in one pass; a [`Tree`] exists only if
@@ -53,7 +54,7 @@ pub use check::{check, parse_and_check};
 pub use comments::{comments, Comment};
 pub use parser::{parse, parse_strict};
 pub use printer::{print, print_one_line, print_with_comments};
-pub use problem::{Problem, Severity};
+pub use problem::{escape, Problem, Severity};
 pub use tree::{ControlKind, Leaf, Node, NodeKind, Span, Tree};
 
 /// The text of `bt.pest`, for GE (which reads it with pest_meta) and `btc grammar`.

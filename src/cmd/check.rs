@@ -128,7 +128,7 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
         std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut bytes))
     };
     if let Err(e) = read {
-        return Err(format!("cannot read `{name}`: {e}"));
+        return Err(format!("cannot read `{}`: {e}", bt_grammar::escape(&name)));
     }
     if bytes.len() > MAX_SOURCE_LEN {
         let p = Problem::error(
