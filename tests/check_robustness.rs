@@ -239,6 +239,39 @@ fn a_megabyte_number_is_shortened_in_the_excerpt() {
     );
 }
 
+/// A UTF-8 byte order mark at the start of a file is skipped (it used to be rejected as
+/// "found a byte order mark"); columns count from after it, as editors count them.
+#[test]
+fn a_leading_byte_order_mark_is_skipped() {
+    let (code, codes, stderr) = check_file("bom.bt", b"\xef\xbb\xbfselector { stop }\n");
+    assert_eq!((code, codes), (Some(0), vec![]), "{stderr}");
+    let p = temp_file(
+        "bom-error.bt",
+        b"\xef\xbb\xbfselector { exploration(tau = 0) }\n",
+    );
+    let out = btc(
+        &["check", "--format", "json", p.to_str().expect("path")],
+        b"",
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(out.stdout.split(|&b| b == b'\n').next().expect("line"))
+            .expect("JSON");
+    assert_eq!(
+        (v["code"].as_str(), v["line"].as_u64(), v["column"].as_u64()),
+        (Some("out-of-domain"), Some(1), Some(30))
+    );
+    // From stdin too; fmt writes the text without it.
+    let out = btc(&["fmt", "-"], b"\xef\xbb\xbfselector { stop }");
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout),
+        "selector {\n    stop\n}\n"
+    );
+    // Only at the start: elsewhere it is still an error.
+    let (code, codes, _) = check_file("bom-inside.bt", "selector { \u{feff}stop }".as_bytes());
+    assert_eq!((code, codes), (Some(1), vec!["syntax-error".to_string()]));
+}
+
 #[test]
 fn empty_and_blank_files() {
     for src in ["", "   \n\n", "// just a comment\n"] {

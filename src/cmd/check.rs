@@ -110,7 +110,8 @@ impl Input {
     }
 }
 
-/// Reads `path` (`-` is stdin). `Err` is an I/O failure, said in one line.
+/// Reads `path` (`-` is stdin), without a leading UTF-8 byte order mark. `Err` is an I/O
+/// failure, said in one line.
 pub fn read_input(path: &Path) -> Result<Input, String> {
     let stdin = path.as_os_str() == "-";
     let name = if stdin {
@@ -146,6 +147,13 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
             unreadable: Some(p),
         });
     }
+    // A UTF-8 byte order mark (some Windows editors write one) says how the file is
+    // encoded; it is not part of the text. Spans count from after it, as editors count
+    // columns.
+    let bom = bytes.starts_with(b"\xef\xbb\xbf");
+    if bom {
+        bytes.drain(..3);
+    }
     match String::from_utf8(bytes) {
         Ok(text) => Ok(Input {
             name,
@@ -161,7 +169,10 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
                 Span::new(at, at + '\u{fffd}'.len_utf8()),
                 "the file is not valid UTF-8",
             )
-            .with_label(format!("byte 0x{bad:02x} at offset {at}"))
+            .with_label(format!(
+                "byte 0x{bad:02x} at offset {}",
+                at + if bom { 3 } else { 0 }
+            ))
             .with_note("`.bt` files are UTF-8 text");
             Ok(Input {
                 name,
