@@ -73,7 +73,7 @@ pub mod lexer;
 use bt_grammar::ast::{SNode, SNodeKind, SParam, SValue, SyntaxTree};
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamSpec, ParamType, Signal, Value};
 use bt_grammar::check::describe_domain;
-use bt_grammar::problem::shorten;
+use bt_grammar::problem::{plural, shorten};
 use bt_grammar::{ControlKind, Node, NodeKind, Problem, Severity, Span, Tree};
 use lexer::{Token, TokenKind, ACTION_KEYS, CONDITION_KEYS};
 use std::fmt::Write;
@@ -591,11 +591,12 @@ impl<'s> Parser<'s> {
                         "missing-child",
                         count_span,
                         format!(
-                            "`{} {count}` declares {count} children, but child {i} (`--n{want}`) is missing",
-                            nchild_token(parent)
+                            "`{} {count}` declares {}, but child {i} (`--n{want}`) is missing",
+                            nchild_token(parent),
+                            plural(count, "child", "children")
                         ),
                     )
-                    .with_label(format!("{count} children declared"))
+                    .with_label(format!("{} declared", plural(count, "child", "children")))
                     .with_note(format!(
                         "the tokens of child {i} start at `--n{want}` and run to the next child's `--n` token"
                     )),

@@ -118,8 +118,12 @@ pub fn write_human(
     if problems.len() > MAX_HUMAN {
         writeln!(
             w,
-            "note: {} more diagnostics for `{}` not shown (`--format json` lists every one)\n",
-            problems.len() - MAX_HUMAN,
+            "note: {} for `{}` not shown (`--format json` lists every one)\n",
+            bt_grammar::problem::plural(
+                problems.len() - MAX_HUMAN,
+                "more diagnostic",
+                "more diagnostics"
+            ),
             escape(source.name)
         )?;
     }
@@ -570,6 +574,16 @@ mod tests {
                 (Some(l as u64), Some(c as u64))
             );
         }
+    }
+
+    #[test]
+    fn one_more_diagnostic_is_singular() {
+        let p = Problem::error("x", Span::new(0, 0), "m");
+        let out = render_human(src("x"), &vec![p; MAX_HUMAN + 1]);
+        assert!(
+            out.contains("note: 1 more diagnostic for `t.bt` not shown"),
+            "{out}"
+        );
     }
 
     fn line_column_slow(text: &str, at: usize) -> (usize, usize) {

@@ -88,7 +88,10 @@ pub fn lint_with(src: &str, tree: &Tree, analysis: &Analysis) -> Vec<Problem> {
         };
         let dead_count = cx.nodes[d.node].size();
         let label = if dead_count > 1 {
-            format!("never ticked (with the {} nodes inside it)", dead_count - 1)
+            format!(
+                "never ticked (with the {} inside it)",
+                bt_grammar::problem::plural(dead_count - 1, "node", "nodes")
+            )
         } else {
             "never ticked".to_string()
         };
@@ -376,6 +379,22 @@ mod tests {
         assert_eq!(line_col(src, d[0].span.start), (3, 5));
         assert_eq!(&src[d[0].span.range()], "exploration");
         assert_eq!(&src[d[0].secondary[0].0.range()], "stop");
+    }
+
+    #[test]
+    fn dead_subtree_label_counts_in_words() {
+        for (inside, want) in [
+            ("stop", "never ticked (with the 1 node inside it)"),
+            (
+                "stop black_floor",
+                "never ticked (with the 2 nodes inside it)",
+            ),
+        ] {
+            let src = format!("sequence {{ stop selector {{ {inside} }} }}");
+            let t = parse_and_check(&src).unwrap();
+            let d = lint(&src, &t, &Profile::paper());
+            assert_eq!(d[0].label, want, "{src}");
+        }
     }
 
     #[test]

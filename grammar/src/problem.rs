@@ -67,6 +67,15 @@ impl Problem {
     }
 }
 
+/// `n` with the singular or plural noun: `1 node`, `3 nodes`, `0 nodes`.
+pub fn plural<N: std::fmt::Display + PartialEq + From<u8>>(n: N, one: &str, many: &str) -> String {
+    if n == N::from(1) {
+        format!("{n} {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}
+
 /// `text` cut to 40 characters (with `…`), so that a 10 MB identifier or number does not end
 /// up in a message whole, and [`escape`]d, so that it cannot drive the terminal.
 pub fn shorten(text: &str) -> std::borrow::Cow<'_, str> {
@@ -131,6 +140,14 @@ mod tests {
         );
         assert_eq!(escape("é€😀 ok"), "é€😀 ok");
         assert!(matches!(escape("plain"), std::borrow::Cow::Borrowed(_)));
+    }
+
+    #[test]
+    fn plurals() {
+        assert_eq!(plural(1usize, "node", "nodes"), "1 node");
+        assert_eq!(plural(0usize, "node", "nodes"), "0 nodes");
+        assert_eq!(plural(2i64, "child", "children"), "2 children");
+        assert_eq!(plural(1i64, "child", "children"), "1 child");
     }
 
     #[test]

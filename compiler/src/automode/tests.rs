@@ -287,6 +287,14 @@ fn child_index_out_of_order() {
 fn misplaced_and_missing_children() {
     let (codes, at) = errors("--nroot 0 --nchildroot 2 --n0 5 --a0 1 --p0 0");
     assert_eq!((codes, at.as_str()), (vec!["missing-child"], "2"));
+    let ps = import("--nroot 0 --nchildroot 1").unwrap_err();
+    assert_eq!(ps[0].code, "missing-child");
+    assert!(
+        ps[0].message.contains("declares 1 child,"),
+        "{}",
+        ps[0].message
+    );
+    assert_eq!(ps[0].label, "1 child declared");
     let (codes, at) = errors("--nroot 0 --nchildroot 1 --n0 5 --a0 1 --p0 0 --n1 5 --a1 1 --p1 0");
     assert_eq!((codes, at.as_str()), (vec!["extra-child"], "--n1"));
     let (codes, at) = errors("--nroot 0 --nchildroot 1 --n0 5 --a0 0 --rwm1 5 --rwm0 5 --p0 0");
