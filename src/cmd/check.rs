@@ -129,7 +129,8 @@ impl Input {
     }
 }
 
-/// Reads `path` (`-` is stdin). `Err` is an I/O failure, said in one line.
+/// Reads `path` (`-` is stdin), without a leading UTF-8 byte order mark. `Err` is an I/O
+/// failure, said in one line.
 pub fn read_input(path: &Path) -> Result<Input, String> {
     let stdin = path.as_os_str() == "-";
     let name = if stdin {
@@ -147,7 +148,7 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
         std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut bytes))
     };
     if let Err(e) = read {
-        return Err(format!("cannot read `{name}`: {e}"));
+        return Err(format!("cannot read `{}`: {e}", bt_grammar::escape(&name)));
     }
     if bytes.len() > MAX_SOURCE_LEN {
         let p = Problem::error(
@@ -165,6 +166,13 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
             unreadable: Some(p),
         });
     }
+    // A UTF-8 byte order mark (some Windows editors write one) says how the file is
+    // encoded; it is not part of the text. Spans count from after it, as editors count
+    // columns.
+    let bom = bytes.starts_with(b"\xef\xbb\xbf");
+    if bom {
+        bytes.drain(..3);
+    }
     match String::from_utf8(bytes) {
         Ok(text) => Ok(Input {
             name,
@@ -180,7 +188,10 @@ pub fn read_input(path: &Path) -> Result<Input, String> {
                 Span::new(at, at + '\u{fffd}'.len_utf8()),
                 "the file is not valid UTF-8",
             )
-            .with_label(format!("byte 0x{bad:02x} at offset {at}"))
+            .with_label(format!(
+                "byte 0x{bad:02x} at offset {}",
+                at + if bom { 3 } else { 0 }
+            ))
             .with_note("`.bt` files are UTF-8 text");
             Ok(Input {
                 name,
