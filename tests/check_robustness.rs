@@ -360,7 +360,8 @@ fn random_garbage_never_crashes() {
         b"selector { exploration(tau = --5) }",
         b"selector { exploration(,) }",
         b"selector { exploration(tau = 5,,) }",
-        b"\xef\xbb\xbfselector { stop }",
+        // (A leading UTF-8 byte order mark is skipped, not garbage: see the BOM test.)
+        b"\xef\xbb\xbfselector { stop",
         b"selector\x0b{ stop }",
         b"selector { \xe2\x80\x8b stop }",
         b"}}}}}}}}",
