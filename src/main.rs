@@ -50,9 +50,13 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            // `--help` and `--version` go to stdout, usage errors to stderr.
+            let code = if e.use_stderr() { cmd::USAGE } else { cmd::OK };
+            let code = match e.print() {
+                Err(err) if !e.use_stderr() => cmd::output::failure(err),
+                _ => code,
+            };
+            return ExitCode::from(cmd::output::finish(code));
         }
     };
     let code = match cli.command {
@@ -71,5 +75,5 @@ fn main() -> ExitCode {
         Command::Import(a) => cmd::import::run(a),
         Command::Export(a) => cmd::export::run(a),
     };
-    ExitCode::from(code)
+    ExitCode::from(cmd::output::finish(code))
 }

@@ -47,15 +47,19 @@ pub fn run(args: Args) -> u8 {
         let input = match read_input(path) {
             Ok(i) => i,
             Err(msg) => {
-                report_unreadable(path, &msg, format);
                 code = super::USAGE;
-                continue;
+                match report_unreadable(path, &msg, format) {
+                    Ok(()) => continue,
+                    Err(c) => return code.max(c),
+                }
             }
         };
         let (_, problems) = input.check();
-        diagnostics::emit(input.source(), &problems, format);
         if problems.iter().any(|p| p.severity == Severity::Error) && code == super::OK {
             code = super::REJECTED;
+        }
+        if let Err(c) = super::output::emit(input.source(), &problems, format) {
+            return code.max(c);
         }
     }
     code
@@ -63,20 +67,22 @@ pub fn run(args: Args) -> u8 {
 
 /// Says that `path` could not be read: one line on stderr, and in JSON mode also a JSON
 /// diagnostic (code `cannot-read`, at 1:1) so that scripts see every failure on stdout.
-pub fn report_unreadable(path: &Path, msg: &str, format: diagnostics::Format) {
+/// `Err`: stdout cannot be written ([`super::output::print`]).
+pub fn report_unreadable(path: &Path, msg: &str, format: diagnostics::Format) -> Result<(), u8> {
     eprintln!("error: {msg}");
     if format == diagnostics::Format::Json {
         let name = path.display().to_string();
         let p = Problem::error("cannot-read", Span::new(0, 0), msg);
-        diagnostics::emit(
+        super::output::emit(
             Source {
                 name: &name,
                 text: "",
             },
             &[p],
             format,
-        );
+        )?;
     }
+    Ok(())
 }
 
 /// A `.bt` input read from a file or stdin, decoded as far as possible.

@@ -4,6 +4,7 @@
 //! The report goes to stdout (to stderr with `--emit clif`, whose IR goes to stdout). Exit
 //! codes: 0, 1 for an invalid tree or a compile error, 2 on usage errors.
 
+use super::output::{self, outln};
 use bt_compiler::diagnostics::Format;
 use bt_compiler::{jit, prune};
 use bt_runtime::Program;
@@ -80,11 +81,12 @@ pub fn run(args: Args) -> u8 {
             reads.join(", ")
         }
     );
-    if args.emit == Some(Emit::Clif) {
-        print!("{}", engine.clif());
+    let written = if args.emit == Some(Emit::Clif) {
+        let written = output::print(engine.clif());
         eprintln!("{report}");
+        written
     } else {
-        println!("{report}");
-    }
-    super::OK
+        outln!("{report}")
+    };
+    written.err().unwrap_or(super::OK)
 }

@@ -7,6 +7,7 @@
 //! `--decode-parameters ARGS…` turns a target runner's arguments into a `.bt` tree (see
 //! `examples/irace/`).
 
+use super::output::outln;
 use bt_eval::cedrata;
 use bt_eval::checkpoint::write_atomic;
 use bt_eval::session::{DesignSession, SessionConfig};
@@ -150,10 +151,7 @@ fn write_or_print(out: Option<&Path>, text: &str) -> u8 {
                 super::REJECTED
             }
         },
-        None => {
-            print!("{text}");
-            super::OK
-        }
+        None => super::output::print(text).err().unwrap_or(super::OK),
     }
 }
 
@@ -373,12 +371,15 @@ impl Design {
                 }
             }
         }
-        summary(&log, &best.tree, args.json);
-        code
+        match summary(&log, &best.tree, args.json) {
+            Ok(()) => code,
+            Err(c) => code.max(c),
+        }
     }
 }
 
-fn summary(log: &DesignLog, best: &Tree, json: bool) {
+/// The summary on stdout; `Err`: stdout cannot be written ([`super::output::print`]).
+fn summary(log: &DesignLog, best: &Tree, json: bool) -> Result<(), u8> {
     let saved = log
         .evaluations_requested
         .saturating_sub(log.simulations_run);
@@ -398,14 +399,14 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
             "simulations_replayed": log.simulations_replayed,
             "wall_time_s": log.wall_time_s,
         });
-        println!("{line}");
+        outln!("{line}")
     } else {
         let unit = if log.settings.method == "irace" {
             "iterations"
         } else {
             "generations"
         };
-        println!(
+        outln!(
             "{} on {} (seed {}): {} {unit}, {} of {} simulation runs used, {} evaluations ({} saved by the cache), {:.1} s",
             log.settings.method,
             log.settings.mission,
@@ -416,13 +417,13 @@ fn summary(log: &DesignLog, best: &Tree, json: bool) {
             log.evaluations_requested,
             saved,
             log.wall_time_s
-        );
-        println!(
+        )?;
+        outln!(
             "best mean objective {:.2} over {} seeds:",
             log.best_mean.unwrap_or(f64::NAN),
             log.best_instances.unwrap_or(0)
-        );
-        print!("{}", bt_grammar::print(best));
+        )?;
+        super::output::print(&bt_grammar::print(best))
     }
 }
 

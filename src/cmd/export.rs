@@ -15,7 +15,7 @@
 
 use super::check::{read_input, FormatArg};
 use super::import::{warn, write_output};
-use bt_compiler::diagnostics;
+use super::output;
 use bt_compiler::{automode, btcpp};
 use bt_grammar::Severity;
 use std::path::PathBuf;
@@ -60,8 +60,8 @@ pub fn run(args: Args) -> u8 {
     };
     let (tree, problems) = input.check();
     let Some(tree) = tree else {
-        diagnostics::emit(input.source(), &problems, format);
-        return super::REJECTED;
+        let written = output::emit(input.source(), &problems, format);
+        return super::REJECTED.max(written.err().unwrap_or(super::OK));
     };
     let mut warnings: Vec<_> = problems
         .into_iter()
@@ -76,8 +76,8 @@ pub fn run(args: Args) -> u8 {
             Ok(line) => line + "\n",
             Err(p) => {
                 // Unreachable for checked trees; reported rather than trusted.
-                diagnostics::emit(input.source(), &[*p], format);
-                return super::REJECTED;
+                let written = output::emit(input.source(), &[*p], format);
+                return super::REJECTED.max(written.err().unwrap_or(super::OK));
             }
         },
         To::Btcpp => btcpp::export(&tree, &args.tree_id),

@@ -9,9 +9,8 @@
 //! code is 1. A file that cannot be read is a usage error (exit 2), as in `btc check`.
 
 use super::check::{read_input, report_unreadable, FormatArg};
-use bt_compiler::diagnostics;
+use super::output::{self, outln};
 use bt_grammar::Severity;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `btc fmt`.
@@ -35,42 +34,47 @@ pub fn run(args: Args) -> u8 {
         let input = match read_input(path) {
             Ok(i) => i,
             Err(msg) => {
-                report_unreadable(path, &msg, format);
                 code = code.max(super::USAGE);
-                continue;
+                match report_unreadable(path, &msg, format) {
+                    Ok(()) => continue,
+                    Err(c) => return code.max(c),
+                }
             }
         };
         let (tree, problems) = input.check();
-        diagnostics::emit(input.source(), &problems, format);
-        let tree = match tree {
-            Some(t) if !problems.iter().any(|p| p.severity == Severity::Error) => t,
-            _ => {
-                code = code.max(super::REJECTED);
-                continue;
-            }
+        let valid = tree.filter(|_| !problems.iter().any(|p| p.severity == Severity::Error));
+        if valid.is_none() {
+            code = code.max(super::REJECTED);
+        }
+        if let Err(c) = output::emit(input.source(), &problems, format) {
+            return code.max(c);
+        }
+        let Some(tree) = valid else {
+            continue;
         };
         let formatted = bt_grammar::print_with_comments(&tree, &bt_grammar::comments(&input.text));
         let changed = formatted != input.text;
         let stdin = path.as_os_str() == "-";
-        if args.check {
+        let written = if args.check {
             if changed {
-                println!("{}", input.name);
                 code = code.max(super::REJECTED);
+                outln!("{}", input.name)
+            } else {
+                Ok(())
             }
         } else if stdin {
-            let mut out = std::io::stdout().lock();
-            if out
-                .write_all(formatted.as_bytes())
-                .and_then(|_| out.flush())
-                .is_err()
-            {
-                code = code.max(super::REJECTED);
-            }
+            output::print(&formatted)
         } else if changed {
             if let Err(e) = std::fs::write(path, formatted) {
                 eprintln!("error: cannot write `{}`: {e}", input.name);
                 code = code.max(super::USAGE);
             }
+            Ok(())
+        } else {
+            Ok(())
+        };
+        if let Err(c) = written {
+            return code.max(c);
         }
     }
     code

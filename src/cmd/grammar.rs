@@ -4,8 +4,6 @@
 //! into a BNF table. This prints that BNF (`<rule> ::= choice | choice`, the start rule
 //! and every rule it reaches), or, with `--pest`, the pest file itself.
 
-use std::io::Write;
-
 /// Arguments of `btc grammar`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -39,9 +37,5 @@ pub fn run(args: Args) -> u8 {
             }
         }
     };
-    // A closed pipe (`btc grammar | head`) is not an error worth a panic.
-    let mut out = std::io::stdout().lock();
-    let _ = out.write_all(text.as_bytes());
-    let _ = out.flush();
-    super::OK
+    super::output::print(&text).err().unwrap_or(super::OK)
 }

@@ -10,10 +10,11 @@
 //! printed and the exit code is 1. Warnings (keys AutoMoDe ignores) go to stderr and do not
 //! change the exit code. With `--format json` errors are JSON lines on stdout, as in
 //! `btc check`, and warnings are JSON lines on stderr, so that stdout holds either the
-//! diagnostics or the tree. An input or output that cannot be read or written is a usage
-//! error (exit 2).
+//! diagnostics or the tree. An input or output file that cannot be read or written is a
+//! usage error (exit 2).
 
 use super::check::{read_input, FormatArg};
+use super::output;
 use bt_compiler::diagnostics::{self, Source};
 use bt_compiler::{automode, btcpp};
 use bt_grammar::Problem;
@@ -80,8 +81,8 @@ pub fn run(mut args: Args) -> u8 {
         text: &text.text,
     };
     if let Some(p) = text.unreadable {
-        diagnostics::emit(source, &[p], format);
-        return super::REJECTED;
+        let written = output::emit(source, &[p], format);
+        return super::REJECTED.max(written.err().unwrap_or(super::OK));
     }
     let result = match args.from {
         From::Automode => automode::import(&text.text),
@@ -90,8 +91,8 @@ pub fn run(mut args: Args) -> u8 {
     let imported = match result {
         Ok(i) => i,
         Err(problems) => {
-            diagnostics::emit(source, &problems, format);
-            return super::REJECTED;
+            let written = output::emit(source, &problems, format);
+            return super::REJECTED.max(written.err().unwrap_or(super::OK));
         }
     };
     warn(source, &imported.warnings, format);
@@ -113,23 +114,16 @@ pub(crate) fn warn(source: Source<'_>, warnings: &[Problem], format: diagnostics
     }
 }
 
-/// Writes `text` to `path`, or to stdout. Exit code: 0, or 2 when it cannot be written.
+/// Writes `text` to `path`, or to stdout. Exit code: 0, or 2 when the file cannot be
+/// written (stdout: as [`output::print`]).
 pub(crate) fn write_output(path: Option<&Path>, text: &str) -> u8 {
-    let written = match path {
-        Some(p) => {
-            std::fs::write(p, text).map_err(|e| format!("cannot write `{}`: {e}", p.display()))
-        }
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(text.as_bytes())
-                .and_then(|_| out.flush())
-                .map_err(|e| format!("cannot write to standard output: {e}"))
-        }
+    let Some(p) = path else {
+        return output::print(text).err().unwrap_or(super::OK);
     };
-    match written {
+    match std::fs::write(p, text) {
         Ok(()) => super::OK,
-        Err(msg) => {
-            eprintln!("error: {msg}");
+        Err(e) => {
+            eprintln!("error: cannot write `{}`: {e}", p.display());
             super::USAGE
         }
     }

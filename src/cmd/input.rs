@@ -5,7 +5,8 @@
 //! reports the same way.
 
 use super::check::{read_input, report_unreadable};
-use bt_compiler::diagnostics::{self, Format, Source};
+use super::output;
+use bt_compiler::diagnostics::{Format, Source};
 use bt_grammar::Tree;
 use std::path::Path;
 
@@ -19,12 +20,12 @@ pub struct Loaded {
 /// cannot be read, 1 when it is not a text the parser may read (too large, not UTF-8).
 pub fn read_text(path: &str, format: Format) -> Result<(String, String), u8> {
     let input = read_input(Path::new(path)).map_err(|msg| {
-        report_unreadable(Path::new(path), &msg, format);
-        super::USAGE
+        let written = report_unreadable(Path::new(path), &msg, format);
+        super::USAGE.max(written.err().unwrap_or(super::OK))
     })?;
     if let Some(p) = &input.unreadable {
-        diagnostics::emit(input.source(), std::slice::from_ref(p), format);
-        return Err(super::REJECTED);
+        let written = output::emit(input.source(), std::slice::from_ref(p), format);
+        return Err(super::REJECTED.max(written.err().unwrap_or(super::OK)));
     }
     Ok((input.name, input.text))
 }
@@ -35,7 +36,7 @@ pub fn load_tree(path: &str, format: Format) -> Result<Loaded, u8> {
     match bt_grammar::parse_and_check(&text) {
         Ok(tree) => Ok(Loaded { name, tree }),
         Err(problems) => {
-            diagnostics::emit(
+            let written = output::emit(
                 Source {
                     name: &name,
                     text: &text,
@@ -43,18 +44,16 @@ pub fn load_tree(path: &str, format: Format) -> Result<Loaded, u8> {
                 &problems,
                 format,
             );
-            Err(super::REJECTED)
+            Err(super::REJECTED.max(written.err().unwrap_or(super::OK)))
         }
     }
 }
 
-/// Writes `contents` to `path`, or to stdout when `path` is `-`.
+/// Writes `contents` to `path`, or to stdout when `path` is `-`; the error is already
+/// reported: exit 1 when the file cannot be written, and as [`output::print`] for stdout.
 pub fn write_output(path: &str, contents: &str) -> Result<(), u8> {
     if path == "-" {
-        use std::io::Write;
-        let mut out = std::io::stdout().lock();
-        let _ = out.write_all(contents.as_bytes());
-        return Ok(());
+        return output::print(contents);
     }
     std::fs::write(path, contents).map_err(|e| {
         eprintln!("error: cannot write `{path}`: {e}");

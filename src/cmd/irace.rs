@@ -11,8 +11,10 @@
 //! reads both); no `irace.Rdata` log, no testing phase; without `--seed` a seed is drawn
 //! from the clock and printed, so the run can be repeated.
 
+use super::output::{self, outln};
 use irace::{random_search, Elite, Irace, IterationLog, Observer, Options, ParameterSpace};
 use irace::{Configuration, TargetRunner, Value};
+use std::cell::Cell;
 use std::path::Path;
 use std::time::Instant;
 
@@ -143,23 +145,49 @@ struct Flags {
 pub fn run(args: Args) -> u8 {
     match tune(&args.flags) {
         Ok(()) => super::OK,
-        Err(m) => {
+        Err(Stop::Failed(code, m)) => {
             eprintln!("error: {m}");
-            super::REJECTED
+            code
         }
+        Err(Stop::Output(code)) => code,
     }
 }
 
-fn options(args: &Flags) -> Result<Options, String> {
+/// Why `btc irace` stopped before the end.
+enum Stop {
+    /// The exit code and the message.
+    Failed(u8, String),
+    /// Stdout cannot be written (already said).
+    Output(u8),
+}
+
+impl From<u8> for Stop {
+    fn from(code: u8) -> Stop {
+        Stop::Output(code)
+    }
+}
+
+/// An error of the options or of the files they name.
+impl From<irace::OptionError> for Stop {
+    fn from(e: irace::OptionError) -> Stop {
+        Stop::Failed(super::REJECTED, e.to_string())
+    }
+}
+
+/// An error of the tuning.
+impl From<irace::IraceError> for Stop {
+    fn from(e: irace::IraceError) -> Stop {
+        Stop::Failed(super::REJECTED, e.to_string())
+    }
+}
+
+fn options(args: &Flags) -> Result<Options, Stop> {
     let mut o = Options::new();
     match &args.scenario {
-        Some(s) => o
-            .read_scenario_file(Path::new(s), s)
-            .map_err(|e| e.to_string())?,
+        Some(s) => o.read_scenario_file(Path::new(s), s)?,
         None if Path::new("scenario.txt").is_file() => {
             eprintln!("warning: reading the default scenario file ./scenario.txt");
-            o.read_scenario_file(Path::new("scenario.txt"), "scenario.txt")
-                .map_err(|e| e.to_string())?
+            o.read_scenario_file(Path::new("scenario.txt"), "scenario.txt")?
         }
         None => {}
     }
@@ -217,10 +245,10 @@ fn options(args: &Flags) -> Result<Options, String> {
     Ok(o)
 }
 
-fn tune(args: &Flags) -> Result<(), String> {
+fn tune(args: &Flags) -> Result<(), Stop> {
     let t0 = Instant::now();
     let o = options(args)?;
-    let setup = o.resolve().map_err(|e| e.to_string())?;
+    let setup = o.resolve()?;
     for w in &setup.warnings {
         eprintln!("warning: {w}");
     }
@@ -229,29 +257,29 @@ fn tune(args: &Flags) -> Result<(), String> {
     let sc = &setup.scenario;
     let space = &setup.space;
     if !quiet || args.check {
-        println!("# btc irace: Iterated F-race (the algorithm of R irace 3.5)");
-        println!(
+        outln!("# btc irace: Iterated F-race (the algorithm of R irace 3.5)")?;
+        outln!(
             "# called with: {}",
             std::env::args().skip(1).collect::<Vec<_>>().join(" ")
-        );
-        println!("# nbParameters: {}", space.n_variable());
-        println!("# instances: {}", setup.instances.len());
-        println!("# targetRunner: {}", setup.target_runner.display());
-        println!("# execDir: {}", setup.exec_dir.display());
-        println!("# seed: {seed}");
-        println!("# budget: {}", sc.max_experiments);
-        println!("# parallel: {}", setup.parallel);
-        println!(
+        )?;
+        outln!("# nbParameters: {}", space.n_variable())?;
+        outln!("# instances: {}", setup.instances.len())?;
+        outln!("# targetRunner: {}", setup.target_runner.display())?;
+        outln!("# execDir: {}", setup.exec_dir.display())?;
+        outln!("# seed: {seed}")?;
+        outln!("# budget: {}", sc.max_experiments)?;
+        outln!("# parallel: {}", setup.parallel)?;
+        outln!(
             "# testType: {}, confidence level: {}, firstTest: {}, eachTest: {}, elitist: {}",
             sc.test_type.irace_name(),
             sc.confidence,
             sc.first_test,
             sc.each_test,
             u8::from(sc.elitist)
-        );
+        )?;
     }
     if args.check {
-        println!("# the scenario, parameter file and instances are valid");
+        outln!("# the scenario, parameter file and instances are valid")?;
         return Ok(());
     }
     let mut runner = TargetRunner::new(
@@ -262,20 +290,26 @@ fn tune(args: &Flags) -> Result<(), String> {
     );
     runner.parallel = setup.parallel;
     runner.retries = setup.retries;
+    // Once stdout fails, the printer says so here and the next batch of target runs is
+    // refused, so that the tuning stops (the race has no other way out).
+    let output = Cell::new(None);
+    let mut runner = Runs {
+        runner,
+        output: &output,
+    };
     let order = if sc.test_type.ranks_by_friedman() {
         "sum of ranks"
     } else {
         "mean value"
     };
     let (elites, used, stop) = if args.random_search {
-        let all = random_search(space, sc, seed, args.random_search_instances, &mut runner)
-            .map_err(|e| e.to_string())?;
+        let all = random_search(space, sc, seed, args.random_search_instances, &mut runner)?;
         let used = (all.len() * args.random_search_instances.max(1)) as u64;
         let n = all.len();
         let elites: Vec<Elite> = all.into_iter().take(5).collect();
         let order_note = "mean value";
         if !quiet {
-            println!("# random search: {n} configurations sampled uniformly, each run on the same {} instances", args.random_search_instances.max(1));
+            outln!("# random search: {n} configurations sampled uniformly, each run on the same {} instances", args.random_search_instances.max(1))?;
         }
         (elites, used, format!("random search done ({order_note})"))
     } else {
@@ -283,11 +317,15 @@ fn tune(args: &Flags) -> Result<(), String> {
             space,
             quiet,
             order,
+            output: &output,
         };
         let result = Irace::new(space, sc)
             .initial_configurations(setup.initial.clone())
-            .run_observed(seed, &mut runner, &mut printer)
-            .map_err(|e| e.to_string())?;
+            .run_observed(seed, &mut runner, &mut printer);
+        if let Some(code) = output.get() {
+            return Err(Stop::Output(code));
+        }
+        let result = result?;
         for w in &result.log.warnings {
             eprintln!("warning: {w}");
         }
@@ -298,32 +336,48 @@ fn tune(args: &Flags) -> Result<(), String> {
         )
     };
     let wall = t0.elapsed();
-    let outside = wall.saturating_sub(runner.wall);
+    let outside = wall.saturating_sub(runner.runner.wall);
     if !quiet {
-        println!("# Stopped: {stop}");
-        println!("# experimentsUsedSoFar: {used}");
-        println!(
+        outln!("# Stopped: {stop}")?;
+        outln!("# experimentsUsedSoFar: {used}")?;
+        outln!(
             "# Wall-clock time: {:.3} s, of which outside the target runs: {:.3} s ({:.1} µs per experiment)",
             wall.as_secs_f64(),
             outside.as_secs_f64(),
             outside.as_secs_f64() * 1e6 / used.max(1) as f64
-        );
+        )?;
     }
     let order = if args.random_search {
         "mean value"
     } else {
         order
     };
-    println!(
+    outln!(
         "# Best configurations (first number is the configuration ID; listed from best to worst according to the {order}):"
-    );
+    )?;
     let configs: Vec<&Configuration> = elites.iter().map(|e| &e.configuration).collect();
-    print!("{}", configurations_table(space, &configs));
-    println!(
+    output::print(&configurations_table(space, &configs))?;
+    outln!(
         "# Best configurations as commandlines (first number is the configuration ID; same order as above):"
-    );
-    print!("{}", command_lines(space, &configs));
+    )?;
+    output::print(&command_lines(space, &configs))?;
     Ok(())
+}
+
+/// The target runner, refusing to run more once stdout has failed.
+struct Runs<'a, 'r> {
+    runner: TargetRunner<'r>,
+    /// The exit code a failed stdout write called for.
+    output: &'a Cell<Option<u8>>,
+}
+
+impl irace::Evaluator for Runs<'_, '_> {
+    fn evaluate(&mut self, jobs: &[irace::Job<'_>]) -> Result<Vec<f64>, irace::EvalError> {
+        if self.output.get().is_some() {
+            return Err(irace::EvalError("stdout cannot be written".into()));
+        }
+        self.runner.evaluate(jobs)
+    }
 }
 
 /// A seed for a run without `--seed` (printed, so the run can be repeated).
@@ -340,35 +394,47 @@ struct Printer<'a> {
     space: &'a ParameterSpace,
     quiet: bool,
     order: &'static str,
+    /// Set when stdout fails: nothing more is printed, and no more target runs are made.
+    output: &'a Cell<Option<u8>>,
 }
 
 impl Observer for Printer<'_> {
     fn iteration(&mut self, log: &IterationLog) {
-        if self.quiet {
+        if self.quiet || self.output.get().is_some() {
             return;
         }
-        println!();
-        println!("# Iteration {} of {}", log.iteration, log.n_iterations);
-        println!("# currentBudget: {}", log.budget);
-        println!("# nbConfigurations: {}", log.n_configurations);
-        println!(
+        if let Err(code) = self.print(log) {
+            self.output.set(Some(code));
+        }
+    }
+}
+
+impl Printer<'_> {
+    fn print(&self, log: &IterationLog) -> Result<(), u8> {
+        outln!()?;
+        outln!("# Iteration {} of {}", log.iteration, log.n_iterations)?;
+        outln!("# currentBudget: {}", log.budget)?;
+        outln!("# nbConfigurations: {}", log.n_configurations)?;
+        outln!(
             "# experiments: {} (so far {}); the race stopped: {}",
-            log.experiments, log.experiments_used, log.race_stop
-        );
+            log.experiments,
+            log.experiments_used,
+            log.race_stop
+        )?;
         if log.soft_restart {
-            println!("# soft restart");
+            outln!("# soft restart")?;
         }
         if let Some(best) = log.elites.first() {
-            println!(
+            outln!(
                 "Best-so-far configuration: {:>11}    mean value: {:>16}",
                 best.id,
                 format!("{:.10}", best.mean_cost)
-            );
+            )?;
         }
-        println!(
+        outln!(
             "# Elite configurations (first number is the configuration ID; listed from best to worst according to the {}):",
             self.order
-        );
+        )?;
         let rows: Vec<(u32, Vec<Option<String>>)> = log
             .elites
             .iter()
@@ -388,7 +454,7 @@ impl Observer for Printer<'_> {
                 (e.id, cells)
             })
             .collect();
-        print!("{}", table(self.space, &rows));
+        output::print(&table(self.space, &rows))
     }
 }
 

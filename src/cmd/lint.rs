@@ -65,7 +65,9 @@ pub fn run(args: Args) -> u8 {
             .count();
         warnings += n;
         files_with_warnings += usize::from(n > 0);
-        diagnostics::emit(input.source(), &problems, format);
+        if let Err(c) = super::output::emit(input.source(), &problems, format) {
+            return code.max(c);
+        }
     }
     if format == diagnostics::Format::Human && warnings > 0 {
         eprintln!(

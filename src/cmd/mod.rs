@@ -1,5 +1,7 @@
 //! One module per subcommand, each with its `Args` (flags defined once, help next to them)
 //! and a `run` that returns the exit code: 0 success, 1 input rejected, 2 usage error.
+//! Standard output is written through [`output`] only, so that a closed pipe or a full
+//! disk ends every subcommand by the same rule.
 
 pub mod check;
 pub mod compile;
@@ -12,6 +14,7 @@ pub mod import;
 pub mod input;
 pub mod irace;
 pub mod lint;
+pub mod output;
 pub mod prune;
 pub mod render;
 pub mod report;

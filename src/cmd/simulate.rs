@@ -1,12 +1,13 @@
 //! `btc simulate`: run one tree on a mission over seeds N…N+K−1 and report the objectives.
 //!
 //! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), the file could
-//! not be read, a start placement failed or the trace could not be written; 2 usage error
-//! (unknown mission, noise model, profile or engine — the message lists the known ones —
-//! or a zero `--robots`, `--ticks` or `--runs`).
+//! not be read, a start placement failed or the trace, the replay or stdout could not be
+//! written; 2 usage error (unknown mission, noise model, profile or engine — the message
+//! lists the known ones — or a zero `--robots`, `--ticks` or `--runs`).
 
 use super::engine;
 use super::input;
+use super::output::outln;
 use bt_compiler::diagnostics::Format;
 use bt_runtime::Program;
 use std::io::Write;
@@ -180,43 +181,42 @@ pub fn run(args: Args) -> u8 {
             }
         }
     }
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        for &(seed, objective) in &objectives {
-            let line = serde_json::json!({
-                "file": loaded.name,
-                "mission": mission.name(),
-                "seed": seed,
-                "noise": noise.name,
-                "profile": profile.name,
-                "engine": engine.name(),
-                "robots": args.robots,
-                "ticks": args.ticks,
-                "objective": objective,
-            });
-            let _ = writeln!(out, "{line}");
+    // The objectives on stdout: one JSON line per run, or the table and its summary.
+    let print = || -> Result<(), u8> {
+        if args.json {
+            for &(seed, objective) in &objectives {
+                let line = serde_json::json!({
+                    "file": loaded.name,
+                    "mission": mission.name(),
+                    "seed": seed,
+                    "noise": noise.name,
+                    "profile": profile.name,
+                    "engine": engine.name(),
+                    "robots": args.robots,
+                    "ticks": args.ticks,
+                    "objective": objective,
+                });
+                outln!("{line}")?;
+            }
+            return Ok(());
         }
-        return super::OK;
-    }
-    let _ = writeln!(
-        out,
-        "{} on {} ({} noise, {} profile, {} engine, {} robots, {} ticks)",
-        loaded.name,
-        mission.name(),
-        noise.name,
-        profile.name,
-        engine.name(),
-        args.robots,
-        args.ticks
-    );
-    let _ = writeln!(out, "{:>10}  {:>12}", "seed", "objective");
-    for &(seed, objective) in &objectives {
-        let _ = writeln!(out, "{seed:>10}  {objective:>12.1}");
-    }
-    let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
-    let s = summary(&v);
-    let _ = writeln!(
-        out,
+        outln!(
+            "{} on {} ({} noise, {} profile, {} engine, {} robots, {} ticks)",
+            loaded.name,
+            mission.name(),
+            noise.name,
+            profile.name,
+            engine.name(),
+            args.robots,
+            args.ticks
+        )?;
+        outln!("{:>10}  {:>12}", "seed", "objective")?;
+        for &(seed, objective) in &objectives {
+            outln!("{seed:>10}  {objective:>12.1}")?;
+        }
+        let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
+        let s = summary(&v);
+        outln!(
         "runs {}  mean {:.1}  se {:.1}  median {:.1}  sd {:.1}  min {:.1}  max {:.1}  wall {:.3} s",
         v.len(),
         s.mean,
@@ -226,8 +226,9 @@ pub fn run(args: Args) -> u8 {
         s.min,
         s.max,
         wall.as_secs_f64()
-    );
-    super::OK
+    )
+    };
+    print().err().unwrap_or(super::OK)
 }
 
 /// The score summary `simulate` and `watch` print.

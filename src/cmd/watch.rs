@@ -8,6 +8,7 @@
 //! the cost is nil.
 
 use super::input;
+use super::output::outln;
 use bt_compiler::diagnostics::{self, Format, Source};
 use std::time::Duration;
 
@@ -117,7 +118,9 @@ pub fn run(args: Args) -> u8 {
         if content.is_some() && content != last {
             last = content.clone();
             evaluations += 1;
-            evaluate(&args.file, &cfg, &seeds, evaluations);
+            if let Err(code) = evaluate(&args.file, &cfg, &seeds, evaluations) {
+                return code;
+            }
             if args.max_evaluations.is_some_and(|m| evaluations >= m) {
                 return super::OK;
             }
@@ -127,11 +130,11 @@ pub fn run(args: Args) -> u8 {
 }
 
 /// One re-check and re-simulation, reported on stdout (scores) and stderr (diagnostics).
-fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
-    use std::io::Write;
+/// `Err`: stdout cannot be written, and the watch ends with that code.
+fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) -> Result<(), u8> {
     let (name, text) = match input::read_text(path, Format::Human) {
         Ok(x) => x,
-        Err(_) => return,
+        Err(_) => return Ok(()),
     };
     let tree = match bt_grammar::parse_and_check(&text) {
         Ok(t) => t,
@@ -144,9 +147,7 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
                 &problems,
                 Format::Human,
             );
-            println!("[{n}] {name}: rejected ({} problem(s))", problems.len());
-            let _ = std::io::stdout().flush();
-            return;
+            return outln!("[{n}] {name}: rejected ({} problem(s))", problems.len());
         }
     };
     let program = bt_runtime::Program::new(&tree, cfg.profile);
@@ -161,8 +162,7 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
         match r {
             Ok(r) => scores.push(r.objective),
             Err(e) => {
-                println!("[{n}] {name}: simulation failed: {e}");
-                return;
+                return outln!("[{n}] {name}: simulation failed: {e}");
             }
         }
     }
@@ -174,11 +174,10 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
         max,
         ..
     } = super::simulate::summary(&scores);
-    println!(
+    outln!(
         "[{n}] {name}: {} on {} runs: mean {mean:.1} se {se:.1} sd {sd:.1} min {min:.0} max {max:.0} ({:.2} s)",
         cfg.mission.name(),
         scores.len(),
         start.elapsed().as_secs_f64()
-    );
-    let _ = std::io::stdout().flush();
+    )
 }
