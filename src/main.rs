@@ -8,7 +8,13 @@ mod cmd;
 
 /// btc — design robot-swarm control software as behavior trees (AutoMoDe-Cedrata).
 #[derive(Parser)]
-#[command(name = "btc", version, about, propagate_version = true)]
+#[command(
+    name = "btc",
+    version,
+    about,
+    propagate_version = true,
+    after_help = cmd::EXIT_CODES
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

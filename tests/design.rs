@@ -504,7 +504,8 @@ fn a_refused_run_does_not_block_the_next_one() {
     let mut refused = vec!["design", "--method", "irace", "--budget", "1"];
     refused.extend_from_slice(TINY);
     let r = btc(&d, &refused, &[]);
-    assert_eq!(r.status.code(), Some(1), "{}", text(&r));
+    // A budget below irace's minimum is a usage error.
+    assert_eq!(r.status.code(), Some(2), "{}", text(&r));
     assert!(d
         .join("btc-design-irace-marker-aggregation-1.ckpt")
         .exists());

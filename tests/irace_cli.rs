@@ -142,7 +142,8 @@ fn a_small_budget_run_stays_within_budget() {
         ],
         &example(),
     );
-    assert_eq!(o.status.code(), Some(1));
+    // A budget below irace's minimum is a usage error.
+    assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("insufficient budget"), "{}", stderr(&o));
 }
 

@@ -250,8 +250,8 @@ fn errors_and_exit_codes() {
         .unwrap();
     assert_eq!(
         out.status.code(),
-        Some(1),
-        "placement failure is reported, not a panic"
+        Some(2),
+        "too many robots to place is a usage error, reported, not a panic"
     );
 }
 

@@ -9,8 +9,8 @@
 
 use super::output::outln;
 use bt_eval::cedrata;
-use bt_eval::checkpoint::write_atomic;
-use bt_eval::session::{DesignSession, SessionConfig};
+use bt_eval::checkpoint::{write_atomic, ResumeError};
+use bt_eval::session::{DesignSession, SessionConfig, SessionError};
 use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator};
 use bt_grammar::Tree;
 use bt_runtime::{Profile, Program};
@@ -324,7 +324,17 @@ impl Design {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: {e}");
-                return super::USAGE;
+                // A checkpoint that is not one is invalid contents; the rest (no such
+                // checkpoint, another run's, an unfinished one) is about the command line.
+                return match e {
+                    SessionError::Resume(ResumeError::Corrupt(..)) => super::REJECTED,
+                    SessionError::Resume(ResumeError::Io(_, e))
+                        if e.kind() == std::io::ErrorKind::InvalidData =>
+                    {
+                        super::REJECTED
+                    }
+                    _ => super::USAGE,
+                };
             }
         };
         if args.resume && !args.quiet {
@@ -336,17 +346,18 @@ impl Design {
                 session.resumed_iterations()
             ));
         }
+        let failed = |e| (super::REJECTED, e);
         let outcome = match self.settings.method.as_str() {
             "irace" => methods::irace(&session, args.iterations),
-            "ge" => methods::ge(&session, args.seeds_per_evaluation),
-            "gp" => methods::gp(&session, args.seeds_per_evaluation),
-            other => Err(format!("unknown method `{other}`")),
+            "ge" => methods::ge(&session, args.seeds_per_evaluation).map_err(failed),
+            "gp" => methods::gp(&session, args.seeds_per_evaluation).map_err(failed),
+            other => Err((super::USAGE, format!("unknown method `{other}`"))),
         };
         let best = match outcome {
             Ok(b) => b,
-            Err(e) => {
+            Err((code, e)) => {
                 eprintln!("error: {e}");
-                return super::REJECTED;
+                return code;
             }
         };
         let log = match session.finish(&best.tree, best.mean, best.instances) {
@@ -452,14 +463,17 @@ mod methods {
     /// irace over the Cedrata parameter space. irace minimises a cost: the cost of a job is
     /// minus its objective. irace's budget counts experiments; each experiment is at most one
     /// simulation (a cache hit costs none), so the simulations never exceed the budget.
+    /// `Err`: the exit code (2 for a budget below irace's minimum, found before any run)
+    /// and the message.
     pub fn irace<E: Evaluator>(
         session: &DesignSession<E>,
         iterations: Option<u32>,
-    ) -> Result<Best, String> {
+    ) -> Result<Best, (u8, String)> {
+        let failed = |e| (super::super::REJECTED, e);
         let text = cedrata::space().to_irace_file();
-        let space = irace::ParameterSpace::parse(&text).map_err(|e| {
-            format!("internal error: the Cedrata parameter file does not parse: {e}")
-        })?;
+        let space = irace::ParameterSpace::parse(&text)
+            .map_err(|e| format!("internal error: the Cedrata parameter file does not parse: {e}"))
+            .map_err(failed)?;
         let settings = session.settings();
         let mut scenario = irace::Scenario::new(settings.budget);
         if let Some(n) = iterations {
@@ -480,20 +494,26 @@ mod methods {
             &mut observer,
         );
         if let Some(e) = observer.error {
-            return Err(e);
+            return Err(failed(e));
         }
         let result = result.map_err(|e| match e {
-            irace::IraceError::InsufficientBudget { .. } if iterations.is_none() => {
-                format!("irace: {e}; give a larger --budget or fewer --iterations (e.g. --iterations 2)")
-            }
-            e => format!("irace: {e}"),
+            irace::IraceError::InsufficientBudget { .. } => (
+                super::super::USAGE,
+                if iterations.is_none() {
+                    format!("irace: {e}; give a larger --budget or fewer --iterations (e.g. --iterations 2)")
+                } else {
+                    format!("irace: {e}; give a larger --budget or fewer --iterations")
+                },
+            ),
+            e => failed(format!("irace: {e}")),
         })?;
         let best = result
             .elites
             .first()
-            .ok_or_else(|| "irace returned no elite".to_string())?;
+            .ok_or_else(|| failed("irace returned no elite".to_string()))?;
         let tree = decode(&space, &best.configuration.values)
-            .map_err(|e| format!("internal error: the best configuration does not decode: {e}"))?;
+            .map_err(|e| format!("internal error: the best configuration does not decode: {e}"))
+            .map_err(failed)?;
         Ok(Best {
             tree,
             mean: -best.mean_cost,

@@ -11,7 +11,8 @@
 //! are not whole, since the original toolchain will run them truncated.
 //!
 //! FILE must pass `btc check` (exit 1 with its diagnostics otherwise); `-` reads stdin.
-//! A file that cannot be read or written is a usage error (exit 2).
+//! A file that cannot be read is a usage error (exit 2); an output that cannot be written
+//! is exit 1, as everywhere.
 
 use super::check::{read_input, FormatArg};
 use super::import::{warn, write_output};

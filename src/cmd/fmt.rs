@@ -6,7 +6,8 @@
 //! - `btc fmt -` reads standard input and writes the canonical text to standard output.
 //!
 //! A file that does not check is left untouched: its diagnostics are printed and the exit
-//! code is 1. A file that cannot be read is a usage error (exit 2), as in `btc check`.
+//! code is 1, as when a file cannot be written back. A file that cannot be read is a usage
+//! error (exit 2), as in `btc check`.
 
 use super::check::{read_input, report_unreadable, FormatArg};
 use super::output::{self, outln};
@@ -67,7 +68,7 @@ pub fn run(args: Args) -> u8 {
         } else if changed {
             if let Err(e) = std::fs::write(path, formatted) {
                 eprintln!("error: cannot write `{}`: {e}", input.name);
-                code = code.max(super::USAGE);
+                code = code.max(super::REJECTED);
             }
             Ok(())
         } else {

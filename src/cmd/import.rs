@@ -10,8 +10,8 @@
 //! printed and the exit code is 1. Warnings (keys AutoMoDe ignores) go to stderr and do not
 //! change the exit code. With `--format json` errors are JSON lines on stdout, as in
 //! `btc check`, and warnings are JSON lines on stderr, so that stdout holds either the
-//! diagnostics or the tree. An input or output file that cannot be read or written is a
-//! usage error (exit 2).
+//! diagnostics or the tree. An input that cannot be read is a usage error (exit 2); an
+//! output that cannot be written is exit 1, as everywhere.
 
 use super::check::{read_input, FormatArg};
 use super::output;
@@ -114,7 +114,7 @@ pub(crate) fn warn(source: Source<'_>, warnings: &[Problem], format: diagnostics
     }
 }
 
-/// Writes `text` to `path`, or to stdout. Exit code: 0, or 2 when the file cannot be
+/// Writes `text` to `path`, or to stdout. Exit code: 0, or 1 when the file cannot be
 /// written (stdout: as [`output::print`]).
 pub(crate) fn write_output(path: Option<&Path>, text: &str) -> u8 {
     let Some(p) = path else {
@@ -124,7 +124,7 @@ pub(crate) fn write_output(path: Option<&Path>, text: &str) -> u8 {
         Ok(()) => super::OK,
         Err(e) => {
             eprintln!("error: cannot write `{}`: {e}", p.display());
-            super::USAGE
+            super::REJECTED
         }
     }
 }

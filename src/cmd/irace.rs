@@ -167,17 +167,33 @@ impl From<u8> for Stop {
     }
 }
 
-/// An error of the options or of the files they name.
+/// An error of the options or of the files they name. One located in a file (the
+/// scenario, parameter, forbidden, configurations or instances file) is invalid contents
+/// (exit 1); one that is not is about the command line itself — a flag's value, a file
+/// named on it that cannot be read, no budget — (exit 2).
 impl From<irace::OptionError> for Stop {
     fn from(e: irace::OptionError) -> Stop {
-        Stop::Failed(super::REJECTED, e.to_string())
+        let code = if e.file.is_some() {
+            super::REJECTED
+        } else {
+            super::USAGE
+        };
+        Stop::Failed(code, e.to_string())
     }
 }
 
-/// An error of the tuning.
+/// An error of the tuning: a budget below irace's minimum, or a scenario at odds with the
+/// instances, is a usage error (found before any target run); the rest is a failed run or
+/// files that do not fit together (exit 1).
 impl From<irace::IraceError> for Stop {
     fn from(e: irace::IraceError) -> Stop {
-        Stop::Failed(super::REJECTED, e.to_string())
+        let code = match e {
+            irace::IraceError::InsufficientBudget { .. } | irace::IraceError::Scenario(_) => {
+                super::USAGE
+            }
+            _ => super::REJECTED,
+        };
+        Stop::Failed(code, e.to_string())
     }
 }
 

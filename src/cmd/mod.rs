@@ -1,7 +1,8 @@
 //! One module per subcommand, each with its `Args` (flags defined once, help next to them)
-//! and a `run` that returns the exit code: 0 success, 1 input rejected, 2 usage error.
-//! Standard output is written through [`output`] only, so that a closed pipe or a full
-//! disk ends every subcommand by the same rule.
+//! and a `run` that returns the exit code, by the one contract of [`EXIT_CODES`] (shown by
+//! `btc --help`, and in the README): [`OK`], [`REJECTED`], [`USAGE`]. Standard output is
+//! written through [`output`] only, so that a closed pipe or a full disk ends every
+//! subcommand by the same rule.
 
 pub mod check;
 pub mod compile;
@@ -21,9 +22,30 @@ pub mod report;
 pub mod simulate;
 pub mod watch;
 
-/// Exit code: success.
+/// Exit code: success (also when stdout is a closed pipe: the command stops quietly).
 pub const OK: u8 = 0;
-/// Exit code: the input was rejected (diagnostics printed).
+/// Exit code: the input was read but rejected, or the job failed (see [`EXIT_CODES`]).
 pub const REJECTED: u8 = 1;
-/// Exit code: usage error.
+/// Exit code: bad usage, the command line itself is wrong (see [`EXIT_CODES`]).
 pub const USAGE: u8 = 2;
+
+/// The exit-code contract of every subcommand, as `btc --help` prints it; the README's
+/// "Exit codes" section holds the same text (a test compares them).
+pub const EXIT_CODES: &str = "\
+Exit codes (every subcommand):
+  0  success. A closed stdout pipe (`btc ... | head`) is no error: the command
+     stops writing, quietly, and exits 0 unless something else failed
+  1  the input was read but rejected, or the job failed: diagnostics on a tree
+     (syntax, Cedrata rules), `lint --deny warnings` findings, `fmt --check`
+     files to reformat, invalid file contents (not UTF-8, a malformed log,
+     scenario, parameter file or checkpoint), an output that cannot be written
+     (an unwritable -o/--out/--log/--trace/--replay path, stdout full or
+     failing: `error: cannot write to stdout: ...`), a run or design that fails
+     while running
+  2  bad usage: the command line itself is wrong: an unknown or missing flag, an
+     option value out of range or in conflict (including too many robots to
+     place in the arena, and a budget below one evaluation), a file named on the
+     command line that does not exist or cannot be opened, a design refused
+     because another run holds its checkpoint
+`btc watch` runs until stopped: a rejected tree is reported and watched on, a
+file that does not exist yet is waited for.";

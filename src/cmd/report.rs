@@ -41,10 +41,23 @@ pub fn run(args: Args) -> u8 {
     }
     let mut logs = Vec::new();
     for path in &args.logs {
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
+        // A log that cannot be opened is a bad path (2); one that is read but is not text
+        // is invalid contents (1), as a malformed log is.
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
             Err(e) => {
                 eprintln!("error: cannot read `{path}`: {e}");
+                return super::USAGE;
+            }
+        };
+        let text = match String::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!(
+                    "error: `{path}` is not a design log: not UTF-8 (byte 0x{:02x} at offset {})",
+                    e.as_bytes()[e.utf8_error().valid_up_to()],
+                    e.utf8_error().valid_up_to()
+                );
                 return super::REJECTED;
             }
         };
@@ -136,7 +149,11 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
         eprintln!("error: `{}`: unknown mission `{}`", l.path, s.mission);
         return Err(super::REJECTED);
     };
-    let profile = super::input::profile(&s.profile)?;
+    // The log's profile is file contents, not an option: an unknown one is a bad log.
+    let Some(profile) = bt_runtime::Profile::from_name(&s.profile) else {
+        eprintln!("error: `{}`: unknown profile `{}`", l.path, s.profile);
+        return Err(super::REJECTED);
+    };
     let program = bt_runtime::Program::new(&tree, profile);
     let Some(end) = first_seed.checked_add(runs.max(1)) else {
         eprintln!("error: --assess-seed + --assess-runs overflows");

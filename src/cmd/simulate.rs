@@ -1,9 +1,10 @@
 //! `btc simulate`: run one tree on a mission over seeds N…N+K−1 and report the objectives.
 //!
-//! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), the file could
-//! not be read, a start placement failed or the trace, the replay or stdout could not be
-//! written; 2 usage error (unknown mission, noise model, profile or engine — the message
-//! lists the known ones — or a zero `--robots`, `--ticks` or `--runs`).
+//! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), or the trace,
+//! the replay or stdout could not be written; 2 usage error (a file that cannot be read,
+//! an unknown mission, noise model, profile or engine — the message lists the known ones —,
+//! a zero `--robots`, `--ticks` or `--runs`, or more robots than the mission's start
+//! region can place: the simulator's only failures come from the options).
 
 use super::engine;
 use super::input;
@@ -163,10 +164,8 @@ pub fn run(args: Args) -> u8 {
                     }
                 }
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return super::REJECTED;
-            }
+            // Placement: more robots than the start region holds (a usage error).
+            Err(e) => return usage(e.to_string()),
         }
     }
     let results = run_batch(&program, engine.tick_engine(), &cfg, &seeds);
@@ -175,10 +174,7 @@ pub fn run(args: Args) -> u8 {
     for r in results {
         match r {
             Ok(r) => objectives.push((r.seed, r.objective)),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return super::REJECTED;
-            }
+            Err(e) => return usage(e.to_string()),
         }
     }
     // The objectives on stdout: one JSON line per run, or the table and its summary.

@@ -91,6 +91,12 @@ pub fn run(args: Args) -> u8 {
         return super::USAGE;
     };
     let seeds: Vec<u64> = (args.seed..end).collect();
+    // Placement depends on the seed only: a swarm the start region cannot hold is a usage
+    // error, said once rather than at every save.
+    if let Err(e) = swarm_sim::place(&cfg) {
+        eprintln!("error: {e}");
+        return super::USAGE;
+    }
 
     eprintln!(
         "watching {} ({} runs of {} on {} noise, {} profile); Ctrl-C to stop",
