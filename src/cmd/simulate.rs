@@ -1,12 +1,14 @@
 //! `btc simulate`: run one tree on a mission over seeds N…N+K−1 and report the objectives.
 //!
-//! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), the file could
-//! not be read, a start placement failed or the trace could not be written; 2 usage error
-//! (unknown mission, noise model, profile or engine — the message lists the known ones —
-//! or a zero `--robots`, `--ticks` or `--runs`).
+//! Exit codes: 0 success; 1 the tree was rejected (checker diagnostics), or the trace,
+//! the replay or stdout could not be written; 2 usage error (a file that cannot be read,
+//! an unknown mission, noise model, profile or engine — the message lists the known ones —,
+//! a zero `--robots`, `--ticks` or `--runs`, or more robots than the mission's start
+//! region can place: the simulator's only failures come from the options).
 
 use super::engine;
 use super::input;
+use super::output::outln;
 use bt_compiler::diagnostics::Format;
 use bt_runtime::Program;
 use std::io::Write;
@@ -149,10 +151,8 @@ pub fn run(mut args: Args) -> u8 {
                     }
                 }
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return super::REJECTED;
-            }
+            // Placement: more robots than the start region holds (a usage error).
+            Err(e) => return usage(e.to_string()),
         }
     }
     let results = run_batch(&program, engine.tick_engine(), &cfg, &seeds);
@@ -161,55 +161,52 @@ pub fn run(mut args: Args) -> u8 {
     for r in results {
         match r {
             Ok(r) => objectives.push((r.seed, r.objective)),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return super::REJECTED;
+            Err(e) => return usage(e.to_string()),
+        }
+    }
+    // The objectives on stdout: one JSON line per run, or the table and its summary.
+    let print = || -> Result<(), u8> {
+        if args.json {
+            for &(seed, objective) in &objectives {
+                let line = serde_json::json!({
+                    "file": loaded.name,
+                    "mission": mission.name(),
+                    "seed": seed,
+                    "noise": noise.name,
+                    "profile": profile.name,
+                    "engine": engine.name(),
+                    "robots": args.robots,
+                    "ticks": args.ticks,
+                    "objective": objective,
+                });
+                outln!("{line}")?;
             }
+            return Ok(());
         }
-    }
-    let mut out = std::io::stdout().lock();
-    if args.json {
+        outln!(
+            "{} on {} ({} noise, {} profile, {} engine, {} robots, {} ticks)",
+            loaded.name,
+            mission.name(),
+            noise.name,
+            profile.name,
+            engine.name(),
+            args.robots,
+            args.ticks
+        )?;
+        let decimals = mission.mission().objective_decimals();
+        outln!("{:>10}  {:>12}", "seed", "objective")?;
         for &(seed, objective) in &objectives {
-            let line = serde_json::json!({
-                "file": loaded.name,
-                "mission": mission.name(),
-                "seed": seed,
-                "noise": noise.name,
-                "profile": profile.name,
-                "engine": engine.name(),
-                "robots": args.robots,
-                "ticks": args.ticks,
-                "objective": objective,
-            });
-            let _ = writeln!(out, "{line}");
+            outln!("{seed:>10}  {objective:>12.decimals$}")?;
         }
-        return super::OK;
-    }
-    let _ = writeln!(
-        out,
-        "{} on {} ({} noise, {} profile, {} engine, {} robots, {} ticks)",
-        loaded.name,
-        mission.name(),
-        noise.name,
-        profile.name,
-        engine.name(),
-        args.robots,
-        args.ticks
-    );
-    let decimals = mission.mission().objective_decimals();
-    let _ = writeln!(out, "{:>10}  {:>12}", "seed", "objective");
-    for &(seed, objective) in &objectives {
-        let _ = writeln!(out, "{seed:>10}  {objective:>12.decimals$}");
-    }
-    let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
-    let _ = writeln!(
-        out,
-        "runs {}  {}  wall {:.3} s",
-        v.len(),
-        summary(&v).text(decimals),
-        wall.as_secs_f64()
-    );
-    super::OK
+        let v: Vec<f64> = objectives.iter().map(|o| o.1).collect();
+        outln!(
+            "runs {}  {}  wall {:.3} s",
+            v.len(),
+            summary(&v).text(decimals),
+            wall.as_secs_f64()
+        )
+    };
+    print().err().unwrap_or(super::OK)
 }
 
 /// The score summary `simulate` and `watch` print.

@@ -8,6 +8,7 @@
 //! the cost is nil.
 
 use super::input;
+use super::output::outln;
 use bt_compiler::diagnostics::{self, Format, Source};
 use std::time::Duration;
 
@@ -72,6 +73,12 @@ pub fn run(args: Args) -> u8 {
         return super::USAGE;
     };
     let seeds: Vec<u64> = (args.seed..end).collect();
+    // Placement depends on the seed only: a swarm the start region cannot hold is a usage
+    // error, said once rather than at every save.
+    if let Err(e) = swarm_sim::place(&cfg) {
+        eprintln!("error: {e}");
+        return super::USAGE;
+    }
 
     eprintln!(
         "watching {} ({} runs of {} on {} noise, {} profile); Ctrl-C to stop",
@@ -99,7 +106,9 @@ pub fn run(args: Args) -> u8 {
         if content.is_some() && content != last {
             last = content.clone();
             evaluations += 1;
-            evaluate(&args.file, &cfg, &seeds, evaluations);
+            if let Err(code) = evaluate(&args.file, &cfg, &seeds, evaluations) {
+                return code;
+            }
             if args.max_evaluations.is_some_and(|m| evaluations >= m) {
                 return super::OK;
             }
@@ -109,11 +118,11 @@ pub fn run(args: Args) -> u8 {
 }
 
 /// One re-check and re-simulation, reported on stdout (scores) and stderr (diagnostics).
-fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
-    use std::io::Write;
+/// `Err`: stdout cannot be written, and the watch ends with that code.
+fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) -> Result<(), u8> {
     let (name, text) = match input::read_text(path, Format::Human) {
         Ok(x) => x,
-        Err(_) => return,
+        Err(_) => return Ok(()),
     };
     let tree = match bt_grammar::parse_and_check(&text) {
         Ok(t) => t,
@@ -127,9 +136,7 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
                 Format::Human,
             );
             let problems = super::count(problems.len() as u64, "problem");
-            println!("[{n}] {name}: rejected ({problems})");
-            let _ = std::io::stdout().flush();
-            return;
+            return outln!("[{n}] {name}: rejected ({problems})");
         }
     };
     let program = bt_runtime::Program::new(&tree, cfg.profile);
@@ -144,17 +151,15 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
         match r {
             Ok(r) => scores.push(r.objective),
             Err(e) => {
-                println!("[{n}] {name}: simulation failed: {e}");
-                return;
+                return outln!("[{n}] {name}: simulation failed: {e}");
             }
         }
     }
-    println!(
+    outln!(
         "[{n}] {name}: {} on {}: {} ({:.2} s)",
         cfg.mission.name(),
         super::count(scores.len() as u64, "run"),
         super::simulate::summary(&scores).text(cfg.mission.mission().objective_decimals()),
         start.elapsed().as_secs_f64()
-    );
-    let _ = std::io::stdout().flush();
+    )
 }
