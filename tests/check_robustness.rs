@@ -360,7 +360,8 @@ fn random_garbage_never_crashes() {
         b"selector { exploration(tau = --5) }",
         b"selector { exploration(,) }",
         b"selector { exploration(tau = 5,,) }",
-        b"\xef\xbb\xbfselector { stop }",
+        // A byte order mark is skipped at the start only.
+        b"selector {\xef\xbb\xbf stop }",
         b"selector\x0b{ stop }",
         b"selector { \xe2\x80\x8b stop }",
         b"}}}}}}}}",
