@@ -7,6 +7,7 @@
 //! Every row is cheap: examples/*.bt, runs of 50 ticks, budgets of 20 runs, errors found
 //! before any simulation.
 
+mod common;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -529,39 +530,7 @@ fn setup() -> PathBuf {
     use std::os::unix::fs::PermissionsExt;
     std::fs::set_permissions(d.join("runner"), std::fs::Permissions::from_mode(0o755))
         .expect("chmod");
-    let stop = std::fs::read_to_string(root().join("examples/stop.bt")).expect("read");
-    let tree = bt_grammar::parse_and_check(&stop).expect("stop.bt checks");
-    std::fs::write(
-        d.join("stop.xml"),
-        bt_compiler::btcpp::export(&tree, bt_compiler::btcpp::DEFAULT_TREE_ID),
-    )
-    .expect("write");
-    let mut log = bt_eval::log::DesignLog::new(bt_eval::log::DesignSettings {
-        method: "gp".into(),
-        mission: "stop".into(),
-        seed: 1,
-        budget: 20,
-        noise: "design".into(),
-        profile: "paper".into(),
-        ticks: Some(50),
-        robots: Some(4),
-        options: Default::default(),
-    });
-    log.iterations.push(bt_eval::log::IterationEntry {
-        index: 1,
-        runs_used: 20,
-        evaluations_requested: 20,
-        alive: 5,
-        elites: vec![bt_eval::log::Elite {
-            tree: "selector { stop }".into(),
-            mean: 1.0,
-            instances: 2,
-        }],
-    });
-    log.best_tree = Some("selector { stop }".into());
-    log.best_mean = Some(1.0);
-    log.finished = true;
-    std::fs::write(d.join("log.json"), log.to_json()).expect("write");
+    common::write_stop_xml_and_log(&d);
     d
 }
 

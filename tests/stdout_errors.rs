@@ -6,6 +6,7 @@
 //!
 //! Inputs are tiny (examples/*.bt, one run of 50 ticks, budgets of 20 runs).
 
+mod common;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -91,39 +92,7 @@ fn setup(tag: &str) -> PathBuf {
     std::fs::create_dir_all(&d).expect("temp dir");
     std::fs::write(d.join("watched.bt"), "selector { stop }\n").expect("write");
     std::fs::write(d.join("ugly.bt"), "selector{stop}").expect("write");
-    let stop = std::fs::read_to_string(root().join("examples/stop.bt")).expect("read");
-    let tree = bt_grammar::parse_and_check(&stop).expect("stop.bt checks");
-    std::fs::write(
-        d.join("stop.xml"),
-        bt_compiler::btcpp::export(&tree, bt_compiler::btcpp::DEFAULT_TREE_ID),
-    )
-    .expect("write");
-    let mut log = bt_eval::log::DesignLog::new(bt_eval::log::DesignSettings {
-        method: "gp".into(),
-        mission: "stop".into(),
-        seed: 1,
-        budget: 20,
-        noise: "design".into(),
-        profile: "paper".into(),
-        ticks: Some(50),
-        robots: Some(4),
-        options: Default::default(),
-    });
-    log.iterations.push(bt_eval::log::IterationEntry {
-        index: 1,
-        runs_used: 20,
-        evaluations_requested: 20,
-        alive: 5,
-        elites: vec![bt_eval::log::Elite {
-            tree: "selector { stop }".into(),
-            mean: 1.0,
-            instances: 2,
-        }],
-    });
-    log.best_tree = Some("selector { stop }".into());
-    log.best_mean = Some(1.0);
-    log.finished = true;
-    std::fs::write(d.join("log.json"), log.to_json()).expect("write");
+    common::write_stop_xml_and_log(&d);
     d
 }
 

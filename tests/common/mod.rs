@@ -5,6 +5,7 @@ use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
 /// Runs the `btc` binary with `args`, feeding `stdin`, and collects its output.
+#[allow(dead_code)]
 pub fn btc(args: &[&str], stdin: &[u8]) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_btc"))
         .args(args)
@@ -16,4 +17,45 @@ pub fn btc(args: &[&str], stdin: &[u8]) -> Output {
     // A process that exits without reading its input closes the pipe: not an error here.
     let _ = child.stdin.take().expect("stdin").write_all(stdin);
     child.wait_with_output().expect("output")
+}
+
+/// Writes into `d` the inputs several CLI tests read besides `.bt` files: `stop.xml` (the
+/// STOP reference design as BehaviorTree.CPP XML) and `log.json` (a finished one-iteration
+/// GP design log).
+#[allow(dead_code)]
+pub fn write_stop_xml_and_log(d: &std::path::Path) {
+    let stop = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/stop.bt"))
+        .expect("read");
+    let tree = bt_grammar::parse_and_check(&stop).expect("stop.bt checks");
+    std::fs::write(
+        d.join("stop.xml"),
+        bt_compiler::btcpp::export(&tree, bt_compiler::btcpp::DEFAULT_TREE_ID),
+    )
+    .expect("write");
+    let mut log = bt_eval::log::DesignLog::new(bt_eval::log::DesignSettings {
+        method: "gp".into(),
+        mission: "stop".into(),
+        seed: 1,
+        budget: 20,
+        noise: "design".into(),
+        profile: "paper".into(),
+        ticks: Some(50),
+        robots: Some(4),
+        options: Default::default(),
+    });
+    log.iterations.push(bt_eval::log::IterationEntry {
+        index: 1,
+        runs_used: 20,
+        evaluations_requested: 20,
+        alive: 5,
+        elites: vec![bt_eval::log::Elite {
+            tree: "selector { stop }".into(),
+            mean: 1.0,
+            instances: 2,
+        }],
+    });
+    log.best_tree = Some("selector { stop }".into());
+    log.best_mean = Some(1.0);
+    log.finished = true;
+    std::fs::write(d.join("log.json"), log.to_json()).expect("write");
 }
