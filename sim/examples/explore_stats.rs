@@ -62,7 +62,7 @@ impl Observer for Stats {
     fn tick(&mut self, tick: u32, w: &World, d: &[Actuators], _: f64) {
         for i in 0..w.len() {
             let turning = d[i].left_cm_s == -d[i].right_cm_s && d[i].left_cm_s != 0.0;
-            let gap = wall_gap(w.x[i], w.y[i]) - 0.035;
+            let gap = wall_gap(w.truth.x[i], w.truth.y[i]) - 0.035;
             if gap < 0.06 {
                 self.visit[i] += 1;
             } else if self.visit[i] > 0 {
@@ -72,7 +72,7 @@ impl Observer for Stats {
                 self.visit[i] = 0;
             }
             self.total += 1;
-            if (w.x[i] - 0.0).hypot(w.y[i] - 0.7) < 0.4 {
+            if (w.truth.x[i] - 0.0).hypot(w.truth.y[i] - 0.7) < 0.4 {
                 self.in_area += 1;
                 self.by_time[((tick as usize - 1) / 100).min(24)] += 1;
                 if tick <= 300 {
@@ -81,10 +81,10 @@ impl Observer for Stats {
                     }
                 }
             }
-            if w.x[i].hypot(w.y[i] - 0.5) < 0.4 {
+            if w.truth.x[i].hypot(w.truth.y[i] - 0.5) < 0.4 {
                 self.in_area_05 += 1;
             }
-            if w.x[i].hypot(w.y[i] - 0.6) < 0.4 {
+            if w.truth.x[i].hypot(w.truth.y[i] - 0.6) < 0.4 {
                 self.in_area_06 += 1;
             }
             if gap < 0.05 {

@@ -20,20 +20,23 @@ struct Motion {
 }
 impl Observer for Motion {
     fn start(&mut self, w: &World) {
-        self.prev = (0..w.len()).map(|i| (w.x[i], w.y[i])).collect();
+        self.prev = (0..w.len()).map(|i| (w.truth.x[i], w.truth.y[i])).collect();
     }
     fn tick(&mut self, _: u32, w: &World, d: &[Actuators], _: f64) {
         for i in 0..w.len() {
             let (dx, dy) = (
-                (w.x[i] - self.prev[i].0).abs(),
-                (w.y[i] - self.prev[i].1).abs(),
+                (w.truth.x[i] - self.prev[i].0).abs(),
+                (w.truth.y[i] - self.prev[i].1).abs(),
             );
             if dx < 0.005 && dy < 0.005 {
                 self.still += 1;
             }
             self.hist[((1000.0 * dx.max(dy)) as usize).min(11)] += 1;
             for j in i + 1..w.len() {
-                let o = 0.07 - ((w.x[j] - w.x[i]).powi(2) + (w.y[j] - w.y[i]).powi(2)).sqrt();
+                let o = 0.07
+                    - ((w.truth.x[j] - w.truth.x[i]).powi(2)
+                        + (w.truth.y[j] - w.truth.y[i]).powi(2))
+                    .sqrt();
                 if o > 1e-9 {
                     self.overlaps += 1;
                     self.depth += o;
@@ -44,7 +47,7 @@ impl Observer for Motion {
                 self.wheels_zero += 1;
             }
             self.total += 1;
-            self.prev[i] = (w.x[i], w.y[i]);
+            self.prev[i] = (w.truth.x[i], w.truth.y[i]);
         }
     }
 }

@@ -22,14 +22,14 @@ impl Observer for Blind {
     fn tick(&mut self, _: u32, w: &World, _: &[Actuators], _: f64) {
         let r = 0.035;
         for i in 0..w.len() {
-            let e = w.arena.wall_excess(w.x[i], w.y[i]);
+            let e = w.arena.wall_excess(w.truth.x[i], w.truth.y[i]);
             if e > 1e-9 {
                 self.wall_ticks += 1;
                 self.wall_deepest = self.wall_deepest.max(e);
             }
-            let (s, c) = w.theta[i].sin_cos();
+            let (s, c) = w.truth.theta[i].sin_cos();
             for j in 0..w.len() {
-                let (dx, dy) = (w.x[j] - w.x[i], w.y[j] - w.y[i]);
+                let (dx, dy) = (w.truth.x[j] - w.truth.x[i], w.truth.y[j] - w.truth.y[i]);
                 let d = (dx * dx + dy * dy).sqrt();
                 if j == i || d >= 2.0 * r + 0.001 {
                     continue;
@@ -39,8 +39,8 @@ impl Observer for Blind {
                 let seen = PROX_ANGLES_DEG.iter().any(|a| {
                     let (as_, ac) = a.to_radians().sin_cos();
                     let (ux, uy) = (c * ac - s * as_, s * ac + c * as_);
-                    let (ox, oy) = (w.x[i] + PROX_RING * ux, w.y[i] + PROX_RING * uy);
-                    ray_disc(ox, oy, ux, uy, w.x[j], w.y[j], r, PROX_RANGE).is_some()
+                    let (ox, oy) = (w.truth.x[i] + PROX_RING * ux, w.truth.y[i] + PROX_RING * uy);
+                    ray_disc(ox, oy, ux, uy, w.truth.x[j], w.truth.y[j], r, PROX_RANGE).is_some()
                 });
                 if !seen {
                     self.missed[k] += 1;

@@ -42,10 +42,14 @@ impl Observer for Turns {
     }
     fn tick(&mut self, _: u32, w: &World, d: &[Actuators], _: f64) {
         for i in 0..w.len() {
-            let wall_gap = -w.arena.wall_excess(w.x[i], w.y[i]);
+            let wall_gap = -w.arena.wall_excess(w.truth.x[i], w.truth.y[i]);
             let robot_gap = (0..w.len())
                 .filter(|&j| j != i)
-                .map(|j| ((w.x[j] - w.x[i]).powi(2) + (w.y[j] - w.y[i]).powi(2)).sqrt() - 0.07)
+                .map(|j| {
+                    ((w.truth.x[j] - w.truth.x[i]).powi(2) + (w.truth.y[j] - w.truth.y[i]).powi(2))
+                        .sqrt()
+                        - 0.07
+                })
                 .fold(f64::INFINITY, f64::min);
             let spin = spins(&d[i]);
             if spin && !self.turning[i] {

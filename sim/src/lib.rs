@@ -24,12 +24,21 @@
 //! # The tick
 //!
 //! One tick is 100 ms. Its phases, each a function over the swarm's flat arrays
-//! ([`World`]), in the order of ARGoS's `CSpace::Update`:
+//! ([`World`]), in the order of ARGoS's `CSpace::Update`, written once in `run.rs`'s
+//! `step`:
 //! act (the wheels and signal decided in the previous control step take effect; wheel noise
 //! is drawn) → integrate → resolve collisions → sense → control → score. A robot therefore
 //! hears in tick t the signals its neighbours decided in tick t − 1, from the poses after
 //! tick t's motion, and the objective sees the poses after the motion. Tick 1 starts from
 //! rest, so the first motion happens in tick 2, as in ARGoS.
+//!
+//! A [`World`] is its truth ([`Swarm`]: poses, velocities, wheels, signals) and memories
+//! derived from it: the contact solver's scratch, the sensing caches ([`Perception`]), the
+//! heading trigonometry, the neighbour grid; plus the noise streams. Perception has two
+//! sides: the simulator's is [`World::sense`] (truth → [`bt_runtime::RawSensors`]), the
+//! robot's begins at `bt_runtime::Robot::control_step` (raw readings → the reference
+//! model's view). [`reference`] is sensing by definition, without any cache; the cached
+//! sensing is tested against it bit for bit over real runs.
 //!
 //! # The model, its constants and their sources
 //!
@@ -167,4 +176,4 @@ pub use run::{
     PhaseTimes, RunConfig, RunResult, SimError, Trace, TraceRow, TreeController,
 };
 pub use sensing::Sensing;
-pub use world::World;
+pub use world::{Perception, Swarm, World};

@@ -753,11 +753,11 @@ mod tests {
         // The zero-impulse skips assume no velocity is −0; `load` makes it so whatever a
         // caller wrote. A free robot and one pushed against another, wheels stopped.
         let mut w = world(&[(0.0, 0.0, 0.0), (0.5, 0.0, 0.0), (0.57, 0.0, PI)]);
-        for v in w.vx.iter_mut().chain(w.vy.iter_mut()) {
+        for v in w.truth.vx.iter_mut().chain(w.truth.vy.iter_mut()) {
             *v = -0.0;
         }
         tick(&mut w, &[(0.0, 0.0); 3]);
-        for v in w.vx.iter().chain(w.vy.iter()) {
+        for v in w.truth.vx.iter().chain(w.truth.vy.iter()) {
             assert_eq!(v.to_bits(), 0, "velocity {v:?} is not +0");
         }
     }
@@ -846,15 +846,22 @@ mod tests {
         for _ in 0..20 {
             tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
         }
-        assert_eq!((w.x[0], w.y[0], w.x[1], w.y[1]), (0.0, 0.0, 0.0705, 0.0));
-        assert!(w.x[2] > -0.2);
+        assert_eq!(
+            (w.truth.x[0], w.truth.y[0], w.truth.x[1], w.truth.y[1]),
+            (0.0, 0.0, 0.0705, 0.0)
+        );
+        assert!(w.truth.x[2] > -0.2);
         let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0), (-0.2, 0.0, 0.0)]);
         for _ in 0..30 {
             tick(&mut w, &[(0.0, 0.0), (0.0, 0.0), (12.0, 12.0)]);
             assert!(w.valid());
         }
         // The impact moves both (their joints, 3 N together, then hold the 1.5 N push).
-        assert!(w.x[0] > 1e-3 && w.x[1] > 0.0705 + 5e-4, "pushed: {:?}", w.x);
+        assert!(
+            w.truth.x[0] > 1e-3 && w.truth.x[1] > 0.0705 + 5e-4,
+            "pushed: {:?}",
+            w.truth.x
+        );
     }
 
     #[test]
@@ -890,17 +897,23 @@ mod tests {
             ]
         };
         let (mut a, mut b) = (world(&poses), world(&poses));
-        b.phys.insomnia = true;
+        b.contacts.phys.insomnia = true;
         let mut slept = 0;
         for t in 0..200 {
             tick(&mut a, &wheels(t));
             tick(&mut b, &wheels(t));
-            slept += usize::from(a.phys.asleep.iter().any(|&s| s));
+            slept += usize::from(a.contacts.phys.asleep.iter().any(|&s| s));
             let bits = |w: &World| -> Vec<u64> {
-                [&w.x, &w.y, &w.theta, &w.vx, &w.vy]
-                    .iter()
-                    .flat_map(|v| v.iter().map(|f| f.to_bits()))
-                    .collect()
+                [
+                    &w.truth.x,
+                    &w.truth.y,
+                    &w.truth.theta,
+                    &w.truth.vx,
+                    &w.truth.vy,
+                ]
+                .iter()
+                .flat_map(|v| v.iter().map(|f| f.to_bits()))
+                .collect()
             };
             assert_eq!(bits(&a), bits(&b), "tick {t}");
             assert!(a.valid());
@@ -917,19 +930,19 @@ mod tests {
         for _ in 0..5 {
             tick(&mut w, &[(12.0, 12.0), (0.0, 0.0)]);
         }
-        let (xa, xb) = (w.x[0], w.x[1]);
+        let (xa, xb) = (w.truth.x[0], w.truth.x[1]);
         for _ in 0..10 {
             tick(&mut w, &[(12.0, 12.0), (0.0, 0.0)]);
             assert!(w.valid());
         }
-        let (da, db) = (w.x[0] - xa, w.x[1] - xb);
+        let (da, db) = (w.truth.x[0] - xa, w.truth.x[1] - xb);
         assert!((da - 0.06).abs() < 0.003, "A moved {da} m in 1 s");
         assert!((db - da).abs() < 1e-4, "B moved {db} m, A {da} m");
         assert!(
-            (w.x[1] - w.x[0] - 2.0 * ROBOT_RADIUS).abs() < 1e-4,
+            (w.truth.x[1] - w.truth.x[0] - 2.0 * ROBOT_RADIUS).abs() < 1e-4,
             "in contact"
         );
-        assert!(w.y[0].abs() < 1e-12 && w.y[1].abs() < 1e-12);
+        assert!(w.truth.y[0].abs() < 1e-12 && w.truth.y[1].abs() < 1e-12);
     }
 
     #[test]
@@ -941,15 +954,23 @@ mod tests {
             tick(&mut w, &[(12.0, 12.0), (-12.0, 12.0)]);
             assert!(w.valid());
         }
-        assert!(w.y[0] < -1e-3, "A dragged sideways: y = {}", w.y[0]);
-        assert!(w.y[1] > 1e-3, "B pushed the other way: y = {}", w.y[1]);
+        assert!(
+            w.truth.y[0] < -1e-3,
+            "A dragged sideways: y = {}",
+            w.truth.y[0]
+        );
+        assert!(
+            w.truth.y[1] > 1e-3,
+            "B pushed the other way: y = {}",
+            w.truth.y[1]
+        );
         // Without a normal force there is no friction: B spinning next to a robot that
         // does not press on it leaves that robot where it is.
         let mut w = world(&[(0.0, 0.0, 0.0), (0.0705, 0.0, 0.0)]);
         for _ in 0..10 {
             tick(&mut w, &[(0.0, 0.0), (-12.0, 12.0)]);
         }
-        assert_eq!((w.x[0], w.y[0]), (0.0, 0.0));
+        assert_eq!((w.truth.x[0], w.truth.y[0]), (0.0, 0.0));
     }
 
     #[test]
@@ -960,15 +981,15 @@ mod tests {
         for _ in 0..10 {
             tick(&mut w, &[(12.0, 12.0)]);
         }
-        let y0 = w.y[0];
+        let y0 = w.truth.y[0];
         for _ in 0..5 {
             tick(&mut w, &[(12.0, 12.0)]);
-            assert!(w.arena.wall_excess(w.x[0], w.y[0]) <= OVERLAP_TOL);
+            assert!(w.arena.wall_excess(w.truth.x[0], w.truth.y[0]) <= OVERLAP_TOL);
         }
-        let vt = (w.y[0] - y0) / 0.5;
+        let vt = (w.truth.y[0] - y0) / 0.5;
         let free = 0.12 * (PI / 4.0).sin();
         assert!(vt > 0.7 * free && vt <= free + 1e-9, "slides at {vt} m/s");
-        assert!((w.x[0] - CENTRE_APOTHEM).abs() < 1e-4);
+        assert!((w.truth.x[0] - CENTRE_APOTHEM).abs() < 1e-4);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::arena::{Arena, ROBOT_RADIUS};
-use crate::mission::MissionKind;
+use crate::mission::{MissionKind, Scorer};
 use crate::noise::NoiseModel;
 use crate::rng::{stream, stream_key, Purpose};
 use crate::sensing::Sensing;
@@ -195,11 +195,9 @@ pub struct PhaseTimes {
     pub score: Duration,
 }
 
-/// The tick loop, with any controller and observer. As in ARGoS's `CSpace::Update`, tick t
-/// is: act (the actuators decided at t − 1 take effect; the signal decided at t − 1 goes
-/// out in this tick's packets) → integrate → resolve collisions → sense → control →
-/// score. The robots therefore sense the messages sent one tick earlier, from the poses
-/// after this tick's motion, and the objective sees the poses after the motion.
+/// The tick loop, with any controller and observer: place the robots, then `cfg.ticks`
+/// times [`step`] (act → integrate and collide → sense → control → score), the observer
+/// watching after each.
 pub fn simulate<C: Controller, O: Observer>(
     cfg: &RunConfig,
     controller: &mut C,
@@ -224,35 +222,23 @@ fn simulate_impl<C: Controller, O: Observer, const TIMED: bool>(
     let poses = place(cfg)?;
     let mission = cfg.mission.mission();
     let mut world = World::new(cfg.arena(), cfg.noise, cfg.seed, &poses);
-    world.sensing = cfg.sensing;
+    world.perception.sensing = cfg.sensing;
     let mut scorer = mission.scorer(&cfg.profile, cfg.robots, cfg.ticks);
-    scorer.start(&world.x, &world.y);
+    scorer.start(&world.truth.x, &world.truth.y);
     observer.start(&world);
     let floor = |x: f64, y: f64| mission.floor(x, y);
     let mut decided = vec![Actuators::default(); cfg.robots];
     let mut times = PhaseTimes::default();
-    let clock = || if TIMED { Some(Instant::now()) } else { None };
-    let lap = |since: Option<Instant>, acc: &mut Duration| {
-        if let Some(t) = since {
-            *acc += t.elapsed();
-        }
-    };
     for tick in 1..=cfg.ticks {
-        let t0 = clock();
-        world.act(&decided);
-        world.integrate_and_collide();
-        lap(t0, &mut times.physics);
-        let t1 = clock();
-        world.sense(tick, &floor);
-        lap(t1, &mut times.sense);
-        let t2 = clock();
-        for (i, out) in decided.iter_mut().enumerate() {
-            *out = controller.control(i, tick, &world.sensors[i]);
-        }
-        lap(t2, &mut times.control);
-        let t3 = clock();
-        scorer.step(tick, &world.x, &world.y);
-        lap(t3, &mut times.score);
+        step::<C, _, TIMED>(
+            tick,
+            &mut world,
+            &floor,
+            controller,
+            &mut decided,
+            &mut *scorer,
+            &mut times,
+        );
         observer.tick(tick, &world, &decided, scorer.objective());
     }
     Ok((
@@ -262,6 +248,55 @@ fn simulate_impl<C: Controller, O: Observer, const TIMED: bool>(
         },
         times,
     ))
+}
+
+/// One tick (100 ms) of a run: the only place where the order of the phases is written.
+/// As in ARGoS's `CSpace::Update`:
+///
+/// 1. **act** ([`World::act`]): the wheel speeds and signals decided at tick t − 1 take
+///    effect (wheel noise is drawn); the signals go out in this tick's packets;
+/// 2. **integrate and collide** ([`World::integrate_and_collide`]): 10 sub-steps of
+///    motion and contacts;
+/// 3. **sense** ([`World::sense`], the simulator's side of perception): every robot's
+///    readings from the poses after this tick's motion and the signals of step 1;
+/// 4. **control** ([`Controller::control`]; for a tree, `Robot::control_step`, the
+///    robot's side of perception and then the tree): the actuators for tick t + 1;
+/// 5. **score** ([`Scorer::step`]): the objective sees the poses after the motion.
+///
+/// A robot therefore hears in tick t the signals decided in tick t − 1, and tick 1 starts
+/// from rest (the first motion happens in tick 2). With `TIMED`, each phase's wall time is
+/// added to `times` (physics = steps 1 and 2).
+#[inline(always)]
+fn step<C: Controller, F: Fn(f64, f64) -> f64, const TIMED: bool>(
+    tick: u32,
+    world: &mut World,
+    floor: &F,
+    controller: &mut C,
+    decided: &mut [Actuators],
+    scorer: &mut dyn Scorer,
+    times: &mut PhaseTimes,
+) {
+    let clock = || if TIMED { Some(Instant::now()) } else { None };
+    let lap = |since: Option<Instant>, acc: &mut Duration| {
+        if let Some(t) = since {
+            *acc += t.elapsed();
+        }
+    };
+    let t0 = clock();
+    world.act(decided);
+    world.integrate_and_collide();
+    lap(t0, &mut times.physics);
+    let t1 = clock();
+    world.sense(tick, floor);
+    lap(t1, &mut times.sense);
+    let t2 = clock();
+    for (i, out) in decided.iter_mut().enumerate() {
+        *out = controller.control(i, tick, &world.perception.sensors[i]);
+    }
+    lap(t2, &mut times.control);
+    let t3 = clock();
+    scorer.step(tick, &world.truth.x, &world.truth.y);
+    lap(t3, &mut times.score);
 }
 
 /// One run of a tree program.
@@ -353,9 +388,9 @@ impl Observer for Trace {
             self.rows.push(TraceRow {
                 tick: 0,
                 robot: i as u32,
-                x: w.x[i],
-                y: w.y[i],
-                heading: w.theta[i],
+                x: w.truth.x[i],
+                y: w.truth.y[i],
+                heading: w.truth.theta[i],
                 left_cm_s: 0.0,
                 right_cm_s: 0.0,
                 signal: 0,
@@ -368,11 +403,11 @@ impl Observer for Trace {
             self.rows.push(TraceRow {
                 tick,
                 robot: i as u32,
-                x: w.x[i],
-                y: w.y[i],
-                heading: w.theta[i],
-                left_cm_s: w.wheel_l[i],
-                right_cm_s: w.wheel_r[i],
+                x: w.truth.x[i],
+                y: w.truth.y[i],
+                heading: w.truth.theta[i],
+                left_cm_s: w.truth.wheel_l[i],
+                right_cm_s: w.truth.wheel_r[i],
                 signal: decided[i].signal,
                 objective,
             });

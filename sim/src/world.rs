@@ -1,10 +1,13 @@
-//! The swarm's state as flat arrays, and the phases of a tick that act on it.
+//! The swarm's state as flat arrays, the memories derived from it, and the phases of a
+//! tick that act on them.
 //!
-//! `World` holds the truth (poses, body velocities, applied wheel speeds, broadcast
-//! signals) in struct-of-arrays form, plus the scratch buffers the phases reuse so a tick
-//! allocates nothing. Each phase is a method over the whole swarm:
-//! [`World::act`] → [`World::integrate_and_collide`] → [`World::sense`]; the run loop in
-//! `run.rs` adds control and scoring between them.
+//! [`World`] is the truth ([`Swarm`]: poses, body velocities, applied wheel speeds,
+//! broadcast signals, struct of arrays) plus what is derived from it and kept so a tick
+//! is cheap and allocates nothing: the contact solver's scratch, the sensing caches
+//! ([`Perception`]), the heading trigonometry and the neighbour grid; and the noise
+//! streams. Each phase is a method over the whole swarm: [`World::act`] →
+//! [`World::integrate_and_collide`] → [`World::sense`] (the simulator's side of
+//! perception); `run.rs`'s `step` is the tick, with control and scoring after them.
 
 // Struct-of-arrays phases index several arrays by robot: range loops are the clear form.
 #![allow(clippy::needless_range_loop)]
@@ -144,10 +147,33 @@ struct Neighbour {
     y: f64,
 }
 
-/// The swarm's state (struct of arrays) and the scratch buffers of the phases.
+/// A world is its truth and its memories: [`Swarm`] is the state of the robots (what a
+/// run is about, and all an observer or a scorer reads), the rest is derived from it and
+/// can be thrown away and rebuilt without changing a bit of any run: the contact solver's
+/// scratch ([`Contacts`]), the sensing caches ([`Perception`]), the heading trigonometry
+/// shared by both ([`Trig`]) and the neighbour grid of the last sensing. The random
+/// streams ([`Streams`]) are state too, but no robot's: each purpose has its own.
 pub struct World {
     pub arena: Arena,
     pub noise: NoiseModel,
+    /// The truth: poses, velocities, wheels, signals.
+    pub truth: Swarm,
+    /// The perception stage ([`World::sense`]): its output, the robots' readings, and its
+    /// memories.
+    pub perception: Perception,
+    /// The contact solver's scratch and the contact candidates of the last sensing.
+    pub(crate) contacts: Contacts,
+    /// sin and cos of the headings, keyed by their exact bits.
+    trig: Trig,
+    /// The neighbour grid, built at the last sensing (and rebuilt by the physics when a
+    /// push outruns the candidates).
+    grid: Grid,
+    streams: Streams,
+}
+
+/// The state of the swarm, struct of arrays: the truth the simulator advances, and the
+/// only part of a [`World`] a run's outcome depends on.
+pub struct Swarm {
     /// Centre positions (m) and headings (rad, CCW from +x).
     pub x: Vec<f64>,
     pub y: Vec<f64>,
@@ -163,14 +189,64 @@ pub struct World {
     pub wheel_r: Vec<f64>,
     /// Signal each robot broadcasts in the current tick's packets.
     pub signal: Vec<u8>,
+}
+
+impl Swarm {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// The random streams of a world: sensor and wheel noise per robot, and the key of the
+/// counter-based message loss (the control streams belong to the robots).
+struct Streams {
+    sensor: Vec<ChaCha8Rng>,
+    wheel: Vec<ChaCha8Rng>,
+    loss_key: u64,
+    loss_threshold: u64,
+}
+
+/// sin and cos of `of[i]`, the heading they were computed for: a heading that did not
+/// change (straight motion, standing still, or between sensing and the next tick's
+/// physics) reuses them instead of another `sin_cos`.
+struct Trig {
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    of: Vec<f64>,
+}
+
+/// The contact solver's memories and scratch ([`World::integrate_and_collide`]).
+pub(crate) struct Contacts {
+    /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
+    near_pairs: Vec<(u32, u32)>,
+    old_x: Vec<f64>,
+    old_y: Vec<f64>,
+    /// This tick's pairs without those of the robots asleep ([`Physics::doze`]).
+    awake_pairs: Vec<(u32, u32)>,
+    /// This tick's target velocity (world frame) and turning rate per robot.
+    targets: Vec<(f64, f64, f64)>,
+    /// Angular velocities, joint and contact impulses of the contact solver.
+    pub(crate) phys: Physics,
+    bad: Vec<bool>,
+}
+
+/// The simulator's side of perception: what each robot's sensors read this tick
+/// (`sensors`, refilled by [`World::sense`], the stage's one entry point), and the memories
+/// that make it cheap. Every memory is keyed by exact bits and gives the readings of the
+/// plain definition ([`crate::reference`]) bit for bit. The robot's side of perception
+/// begins where these readings are handed over: `bt_runtime::Robot::control_step` builds
+/// the reference model's view from them (aggregated proximity, ground filter, message
+/// buffer, neighbour count) before the tree is ticked.
+pub struct Perception {
     /// What each robot senses, refilled by [`World::sense`].
     pub sensors: Vec<RawSensors>,
     /// Which sensors [`World::sense`] computes (default: all); a skipped sensor reads 0
     /// plus its noise, and a skipped reception leaves the packets empty.
     pub sensing: Sensing,
-    grid: Grid,
-    /// Pairs (i, j) closer than `NEAR` at the last sensing: contact candidates.
-    near_pairs: Vec<(u32, u32)>,
     /// Message candidates (receiver, sender) that survived the loss draw.
     /// (The first `rab_len` entries: the pair pass writes every candidate and counts only
     /// the survivors, so the random loss outcome is not a branch.)
@@ -222,29 +298,10 @@ pub struct World {
     clean: Vec<[f64; NOISE_DRAWS]>,
     /// Whether `clean` holds the floor colours of the last sensing.
     ground_valid: bool,
-    /// cos and sin of `trig_of[i]`, the heading they were computed for: a heading that did
-    /// not change (straight motion, standing still, or between sensing and the next
-    /// tick's physics) reuses them instead of another `sin_cos`.
-    cos: Vec<f64>,
-    sin: Vec<f64>,
-    trig_of: Vec<f64>,
     /// Per robot, the 8 proximity rays' world-frame unit directions this tick.
     rays: Vec<[(f64, f64); 8]>,
     /// The heading `rays` were computed for (NaN: none yet).
     rays_of: Vec<f64>,
-    old_x: Vec<f64>,
-    old_y: Vec<f64>,
-    /// This tick's pairs without those of the robots asleep ([`Physics::doze`]).
-    awake_pairs: Vec<(u32, u32)>,
-    /// This tick's target velocity (world frame) and turning rate per robot.
-    targets: Vec<(f64, f64, f64)>,
-    /// Angular velocities, joint and contact impulses of the contact solver.
-    pub(crate) phys: Physics,
-    bad: Vec<bool>,
-    sensor_rng: Vec<ChaCha8Rng>,
-    wheel_rng: Vec<ChaCha8Rng>,
-    loss_key: u64,
-    loss_threshold: u64,
     ray_dirs: [(f64, f64); 8],
 }
 
@@ -256,97 +313,107 @@ impl World {
         let mut w = World {
             arena,
             noise,
-            x: poses.iter().map(|p| p.0).collect(),
-            y: poses.iter().map(|p| p.1).collect(),
-            theta: poses.iter().map(|p| p.2).collect(),
-            vx: vec![0.0; n],
-            vy: vec![0.0; n],
-            wheel_l: vec![0.0; n],
-            wheel_r: vec![0.0; n],
-            signal: vec![0; n],
-            sensors: vec![RawSensors::default(); n],
-            sensing: Sensing::ALL,
-            grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
-            near_pairs: Vec::new(),
-            rab: Vec::new(),
-            rab_len: 0,
-            reach_pairs: Vec::new(),
-            near_mask: Box::new([0; MASK_ROBOTS]),
-            mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
-            last_blocker: Box::new([[0; MASK_ROBOTS]; MASK_ROBOTS]),
-            memo: if n <= MASK_ROBOTS {
-                vec![PairMemo::default(); n * n]
-            } else {
-                Vec::new()
+            truth: Swarm {
+                x: poses.iter().map(|p| p.0).collect(),
+                y: poses.iter().map(|p| p.1).collect(),
+                theta: poses.iter().map(|p| p.2).collect(),
+                vx: vec![0.0; n],
+                vy: vec![0.0; n],
+                wheel_l: vec![0.0; n],
+                wheel_r: vec![0.0; n],
+                signal: vec![0; n],
             },
-            sensings: 0,
-            moved_at: [0; MEMO_SENSINGS],
-            moved_within: [0; MEMO_SENSINGS],
-            adj_start: vec![0; n + 1],
-            adj_fill: Vec::new(),
-            adj: Vec::new(),
-            prox_dist: vec![[f64::INFINITY; 8]; n],
-            sensed_pose: vec![[0; 3]; n],
-            moved: vec![true; n],
-            prox_pairs: Vec::new(),
-            prox_pairs_before: Vec::new(),
-            recast: vec![true; n],
-            prox_valid: false,
-            clean: vec![[0.0; NOISE_DRAWS]; n],
-            ground_valid: false,
-            cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
-            sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
-            trig_of: poses.iter().map(|p| p.2).collect(),
-            rays: vec![[(0.0, 0.0); 8]; n],
-            rays_of: vec![f64::NAN; n],
-            old_x: vec![0.0; n],
-            old_y: vec![0.0; n],
-            awake_pairs: Vec::new(),
-            targets: vec![(0.0, 0.0, 0.0); n],
-            phys: Physics::new(n),
-            bad: vec![false; n],
-            sensor_rng: (0..n)
-                .map(|i| stream(seed, Purpose::SensorNoise, i as u64))
-                .collect(),
-            wheel_rng: (0..n)
-                .map(|i| stream(seed, Purpose::WheelNoise, i as u64))
-                .collect(),
-            loss_key: stream_key(seed, Purpose::RabLoss, 0),
-            loss_threshold: loss_threshold(noise.rab_loss),
-            ray_dirs,
+            perception: Perception {
+                sensors: vec![RawSensors::default(); n],
+                sensing: Sensing::ALL,
+                rab: Vec::new(),
+                rab_len: 0,
+                reach_pairs: Vec::new(),
+                near_mask: Box::new([0; MASK_ROBOTS]),
+                mask_xy: Box::new([(0.0, 0.0); MASK_ROBOTS]),
+                last_blocker: Box::new([[0; MASK_ROBOTS]; MASK_ROBOTS]),
+                memo: if n <= MASK_ROBOTS {
+                    vec![PairMemo::default(); n * n]
+                } else {
+                    Vec::new()
+                },
+                sensings: 0,
+                moved_at: [0; MEMO_SENSINGS],
+                moved_within: [0; MEMO_SENSINGS],
+                adj_start: vec![0; n + 1],
+                adj_fill: Vec::new(),
+                adj: Vec::new(),
+                prox_dist: vec![[f64::INFINITY; 8]; n],
+                sensed_pose: vec![[0; 3]; n],
+                moved: vec![true; n],
+                prox_pairs: Vec::new(),
+                prox_pairs_before: Vec::new(),
+                recast: vec![true; n],
+                prox_valid: false,
+                clean: vec![[0.0; NOISE_DRAWS]; n],
+                ground_valid: false,
+                rays: vec![[(0.0, 0.0); 8]; n],
+                rays_of: vec![f64::NAN; n],
+                ray_dirs,
+            },
+            contacts: Contacts {
+                near_pairs: Vec::new(),
+                old_x: vec![0.0; n],
+                old_y: vec![0.0; n],
+                awake_pairs: Vec::new(),
+                targets: vec![(0.0, 0.0, 0.0); n],
+                phys: Physics::new(n),
+                bad: vec![false; n],
+            },
+            trig: Trig {
+                cos: poses.iter().map(|p| p.2.sin_cos().1).collect(),
+                sin: poses.iter().map(|p| p.2.sin_cos().0).collect(),
+                of: poses.iter().map(|p| p.2).collect(),
+            },
+            grid: Grid::new(arena.circumradius(), OCCLUDER_REACH + 0.015),
+            streams: Streams {
+                sensor: (0..n)
+                    .map(|i| stream(seed, Purpose::SensorNoise, i as u64))
+                    .collect(),
+                wheel: (0..n)
+                    .map(|i| stream(seed, Purpose::WheelNoise, i as u64))
+                    .collect(),
+                loss_key: stream_key(seed, Purpose::RabLoss, 0),
+                loss_threshold: loss_threshold(noise.rab_loss),
+            },
         };
         w.index();
         w
     }
 
     pub fn len(&self) -> usize {
-        self.x.len()
+        self.truth.x.len()
     }
 
     /// sin and cos of robot i's heading, cached per heading (bit for bit what
     /// `theta.sin_cos()` gives, since the cache is keyed by the heading's exact bits).
     #[inline]
     fn sin_cos(&mut self, i: usize) -> (f64, f64) {
-        let t = self.theta[i];
-        if t.to_bits() != self.trig_of[i].to_bits() {
+        let t = self.truth.theta[i];
+        if t.to_bits() != self.trig.of[i].to_bits() {
             let (s, c) = t.sin_cos();
-            self.sin[i] = s;
-            self.cos[i] = c;
-            self.trig_of[i] = t;
+            self.trig.sin[i] = s;
+            self.trig.cos[i] = c;
+            self.trig.of[i] = t;
         }
-        (self.sin[i], self.cos[i])
+        (self.trig.sin[i], self.trig.cos[i])
     }
 
     pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
+        self.truth.x.is_empty()
     }
 
     /// Rebuilds the neighbour grid and the near-pair list from the current poses.
     fn index(&mut self) {
-        self.grid.build(&self.x, &self.y);
-        self.near_pairs.clear();
-        let (x, y) = (&self.x, &self.y);
-        let near = &mut self.near_pairs;
+        self.grid.build(&self.truth.x, &self.truth.y);
+        self.contacts.near_pairs.clear();
+        let (x, y) = (&self.truth.x, &self.truth.y);
+        let near = &mut self.contacts.near_pairs;
         self.grid
             .for_each_pair(x, y, NEAR, |i, j, _| near.push((i, j)));
     }
@@ -358,15 +425,15 @@ impl World {
         for (i, a) in actuators.iter().enumerate() {
             let (mut l, mut r) = (a.left_cm_s, a.right_cm_s);
             if sd > 0.0 {
-                let rng = &mut self.wheel_rng[i];
+                let rng = &mut self.streams.wheel[i];
                 let nl: f64 = StandardNormal.sample(rng);
                 let nr: f64 = StandardNormal.sample(rng);
                 l += l * sd * nl;
                 r += r * sd * nr;
             }
-            self.wheel_l[i] = l;
-            self.wheel_r[i] = r;
-            self.signal[i] = a.signal;
+            self.truth.wheel_l[i] = l;
+            self.truth.wheel_r[i] = r;
+            self.truth.signal[i] = a.signal;
         }
     }
 
@@ -386,37 +453,39 @@ impl World {
         // Targets of this tick, and the fastest any centre goes (its target or its current
         // velocity), for the contact candidates.
         let mut vmax: f64 = 0.0;
-        let mut targets = std::mem::take(&mut self.targets);
+        let mut targets = std::mem::take(&mut self.contacts.targets);
         targets.resize(n, (0.0, 0.0, 0.0));
         for i in 0..n {
-            let v = 0.005 * (self.wheel_l[i] + self.wheel_r[i]); // cm/s → m/s, mean
-            let w = 0.01 * (self.wheel_r[i] - self.wheel_l[i]) / INTERWHEEL;
+            let v = 0.005 * (self.truth.wheel_l[i] + self.truth.wheel_r[i]); // cm/s → m/s, mean
+            let w = 0.01 * (self.truth.wheel_r[i] - self.truth.wheel_l[i]) / INTERWHEEL;
             let (s, c) = self.sin_cos(i);
             targets[i] = (v * c, v * s, w);
-            vmax = vmax
-                .max(v.abs())
-                .max((self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i]).sqrt());
+            vmax = vmax.max(v.abs()).max(
+                (self.truth.vx[i] * self.truth.vx[i] + self.truth.vy[i] * self.truth.vy[i]).sqrt(),
+            );
         }
         // Speculative contacts reach as far as a pair can close in one sub-step.
         let margin = SPECULATIVE_GAP.max(2.5 * vmax * dt);
         // Candidates: pairs that can come within `margin` in this tick at 1.25 vmax each;
         // a robot pushed faster than that triggers a new query below.
         let reach = 2.0 * ROBOT_RADIUS + margin + 2.5 * vmax * TICK + 1e-6;
-        let mut pairs = std::mem::take(&mut self.near_pairs);
+        let mut pairs = std::mem::take(&mut self.contacts.near_pairs);
         if reach > NEAR {
             pairs.clear();
             self.grid
-                .for_each_pair(&self.x, &self.y, reach, |i, j, _| pairs.push((i, j)));
+                .for_each_pair(&self.truth.x, &self.truth.y, reach, |i, j, _| {
+                    pairs.push((i, j))
+                });
         }
         // Distance any robot may still travel before `pairs` could miss a contact.
         let mut slack = 0.5 * (reach.max(NEAR) - 2.0 * ROBOT_RADIUS - margin);
-        let mut pw = std::mem::take(&mut self.phys);
-        pw.load(&self.vx, &self.vy, &targets);
+        let mut pw = std::mem::take(&mut self.contacts.phys);
+        pw.load(&self.truth.vx, &self.truth.vy, &targets);
         // The groups at rest sleep through the tick: only the other pairs are looked at.
-        let mut awake = std::mem::take(&mut self.awake_pairs);
+        let mut awake = std::mem::take(&mut self.contacts.awake_pairs);
         awake.clear();
         let rim = rim_radius(self.arena.centre_apothem, margin);
-        let mut dozing = pw.doze(&self.x, &self.y, &pairs, rim);
+        let mut dozing = pw.doze(&self.truth.x, &self.truth.y, &pairs, rim);
         if dozing {
             awake.extend(pairs.iter().filter(|&&(i, _)| !pw.asleep[i as usize]));
         }
@@ -430,14 +499,15 @@ impl World {
             // by both, and a sum of squares is never −0), without its extra instructions.
             let mut fastest: f64 = 0.0;
             let bodies = pw.bodies();
-            std::mem::swap(&mut self.x, &mut self.old_x);
-            std::mem::swap(&mut self.y, &mut self.old_y);
-            let old = self.old_x.iter().zip(self.old_y.iter());
+            std::mem::swap(&mut self.truth.x, &mut self.contacts.old_x);
+            std::mem::swap(&mut self.truth.y, &mut self.contacts.old_y);
+            let old = self.contacts.old_x.iter().zip(self.contacts.old_y.iter());
             let poses = self
+                .truth
                 .x
                 .iter_mut()
-                .zip(self.y.iter_mut())
-                .zip(self.theta.iter_mut());
+                .zip(self.truth.y.iter_mut())
+                .zip(self.truth.theta.iter_mut());
             for ((b, (ox, oy)), ((x, y), theta)) in bodies.iter().zip(old).zip(poses) {
                 let v2 = b.vx * b.vx + b.vy * b.vy;
                 if v2 > fastest {
@@ -454,9 +524,13 @@ impl World {
                 let r =
                     2.0 * ROBOT_RADIUS + margin + 2.5 * v * dt * (SUBSTEPS - step) as f64 + 1e-6;
                 pairs.clear();
-                self.grid.build(&self.old_x, &self.old_y);
-                self.grid
-                    .for_each_pair(&self.old_x, &self.old_y, r, |i, j, _| pairs.push((i, j)));
+                self.grid.build(&self.contacts.old_x, &self.contacts.old_y);
+                self.grid.for_each_pair(
+                    &self.contacts.old_x,
+                    &self.contacts.old_y,
+                    r,
+                    |i, j, _| pairs.push((i, j)),
+                );
                 slack = 0.5 * (r - 2.0 * ROBOT_RADIUS - margin) - fastest.sqrt() * dt;
                 same_pairs = false;
                 // The new pairs may link a sleeping group to the others: all wake up.
@@ -471,8 +545,8 @@ impl World {
                 self.enforce_invariants(live);
             }
             pw.solve(
-                &self.x,
-                &self.y,
+                &self.truth.x,
+                &self.truth.y,
                 live,
                 same_pairs,
                 self.arena.centre_apothem,
@@ -481,11 +555,11 @@ impl World {
             );
             same_pairs = true;
         }
-        pw.store(&mut self.vx, &mut self.vy);
-        self.phys = pw;
-        self.near_pairs = pairs;
-        self.awake_pairs = awake;
-        self.targets = targets;
+        pw.store(&mut self.truth.vx, &mut self.truth.vy);
+        self.contacts.phys = pw;
+        self.contacts.near_pairs = pairs;
+        self.contacts.awake_pairs = awake;
+        self.contacts.targets = targets;
     }
 
     /// Project residual overlaps away (robots give way by half each, walls push back), up
@@ -545,8 +619,8 @@ impl World {
         // Slices, not the fields: a store through a field's buffer would make the compiler
         // reload the other fields' headers.
         // Of one length, so that a bounds check on xs covers ys as well.
-        let xs = &mut self.x[..];
-        let ys = &mut self.y[..xs.len()];
+        let xs = &mut self.truth.x[..];
+        let ys = &mut self.truth.y[..xs.len()];
         let mut any = false;
         for (p, &(i, j)) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
@@ -619,27 +693,30 @@ impl World {
         for _ in 0..=n {
             let mut changed = false;
             for i in 0..n {
-                let (x, y) = (self.x[i], self.y[i]);
-                self.bad[i] = x * x + y * y > ca2 && self.arena.wall_excess(x, y) > OVERLAP_TOL;
+                let (x, y) = (self.truth.x[i], self.truth.y[i]);
+                self.contacts.bad[i] =
+                    x * x + y * y > ca2 && self.arena.wall_excess(x, y) > OVERLAP_TOL;
             }
             for &(i, j) in pairs {
                 let (i, j) = (i as usize, j as usize);
-                let dx = self.x[j] - self.x[i];
-                let dy = self.y[j] - self.y[i];
+                let dx = self.truth.x[j] - self.truth.x[i];
+                let dy = self.truth.y[j] - self.truth.y[i];
                 if dx * dx + dy * dy < lim * lim {
-                    self.bad[i] = true;
-                    self.bad[j] = true;
+                    self.contacts.bad[i] = true;
+                    self.contacts.bad[j] = true;
                 }
             }
             for i in 0..n {
-                if self.bad[i] {
-                    if self.x[i] != self.old_x[i] || self.y[i] != self.old_y[i] {
+                if self.contacts.bad[i] {
+                    if self.truth.x[i] != self.contacts.old_x[i]
+                        || self.truth.y[i] != self.contacts.old_y[i]
+                    {
                         changed = true;
                         REVERTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     }
-                    self.x[i] = self.old_x[i];
-                    self.y[i] = self.old_y[i];
-                    self.bad[i] = false;
+                    self.truth.x[i] = self.contacts.old_x[i];
+                    self.truth.y[i] = self.contacts.old_y[i];
+                    self.contacts.bad[i] = false;
                 }
             }
             if !changed {
@@ -648,7 +725,11 @@ impl World {
         }
     }
 
-    /// Sense: fill every robot's [`RawSensors`] from the current poses. `floor` is the
+    /// Sense, the simulator's side of perception and its one entry point: fill every
+    /// robot's [`RawSensors`] (`perception.sensors`) from the truth, as
+    /// [`crate::reference::Reference::sense`] defines them, bit for bit, with the memories
+    /// of [`Perception`] (the robot's side begins at `bt_runtime::Robot::control_step`,
+    /// which turns these readings into the reference model's view). `floor` is the
     /// mission's floor colour, the same function at every sensing of a world (a robot that
     /// did not move keeps its floor colours); `tick` keys the message-loss draws.
     ///
@@ -656,24 +737,25 @@ impl World {
     #[inline(never)]
     pub fn sense<F: Fn(f64, f64) -> f64 + ?Sized>(&mut self, tick: u32, floor: &F) {
         // One grid pass serves the contacts of the next tick, the messages and the rays.
-        self.grid.build(&self.x, &self.y);
+        self.grid.build(&self.truth.x, &self.truth.y);
         self.prepare();
         let Sensing {
             proximity,
             ground,
             messages,
-        } = self.sensing;
+        } = self.perception.sensing;
         self.pair_pass(tick, proximity, messages);
         if proximity {
             self.cast_proximity();
         } else {
-            self.prox_valid = false;
-            self.prox_dist
+            self.perception.prox_valid = false;
+            self.perception
+                .prox_dist
                 .iter_mut()
                 .for_each(|p| *p = [f64::INFINITY; 8]);
         }
         // Occlusion needs the neighbours of a receiver only if a message survived the loss.
-        if self.rab_len > 0 {
+        if self.perception.rab_len > 0 {
             if !self.masked() {
                 self.build_adjacency();
             }
@@ -682,7 +764,7 @@ impl World {
         if proximity || ground {
             self.add_noise(proximity, ground, floor);
         } else {
-            self.ground_valid = false;
+            self.perception.ground_valid = false;
         }
     }
 
@@ -690,34 +772,36 @@ impl World {
     fn prepare(&mut self) {
         let mut moved = 0;
         for i in 0..self.len() {
-            let t = self.theta[i].to_bits();
+            let t = self.truth.theta[i].to_bits();
             // The trigonometry and the ray directions depend on the heading only: kept while
             // it does not change, which for most robots of a tick is checked here without
             // a call.
-            let rays_stale = self.rays_of[i].to_bits() != t || self.theta[i].is_nan();
-            if rays_stale || self.trig_of[i].to_bits() != t {
+            let rays_stale =
+                self.perception.rays_of[i].to_bits() != t || self.truth.theta[i].is_nan();
+            if rays_stale || self.trig.of[i].to_bits() != t {
                 let (s, c) = self.sin_cos(i);
                 if rays_stale {
-                    for (k, &(dc, ds)) in self.ray_dirs.iter().enumerate() {
-                        self.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
+                    for (k, &(dc, ds)) in self.perception.ray_dirs.iter().enumerate() {
+                        self.perception.rays[i][k] = (c * dc - s * ds, s * dc + c * ds);
                     }
-                    self.rays_of[i] = self.theta[i];
+                    self.perception.rays_of[i] = self.truth.theta[i];
                 }
             }
-            let pose = [self.x[i], self.y[i], self.theta[i]].map(f64::to_bits);
-            self.moved[i] = pose != self.sensed_pose[i];
-            moved |= u64::from(self.moved[i]) << (i & 63);
-            self.sensed_pose[i] = pose;
-            self.sensors[i].packets.clear();
+            let pose = [self.truth.x[i], self.truth.y[i], self.truth.theta[i]].map(f64::to_bits);
+            self.perception.moved[i] = pose != self.perception.sensed_pose[i];
+            moved |= u64::from(self.perception.moved[i]) << (i & 63);
+            self.perception.sensed_pose[i] = pose;
+            self.perception.sensors[i].packets.clear();
         }
         if self.masked() {
-            self.sensings = self.sensings.wrapping_add(1);
-            let now = self.sensings;
-            self.moved_at[now as usize % MEMO_SENSINGS] = moved;
-            self.moved_within[0] = 0;
+            self.perception.sensings = self.perception.sensings.wrapping_add(1);
+            let now = self.perception.sensings;
+            self.perception.moved_at[now as usize % MEMO_SENSINGS] = moved;
+            self.perception.moved_within[0] = 0;
             for a in 1..MEMO_SENSINGS {
                 let at = now.wrapping_sub(a as u32 - 1) as usize % MEMO_SENSINGS;
-                self.moved_within[a] = self.moved_within[a - 1] | self.moved_at[at];
+                self.perception.moved_within[a] =
+                    self.perception.moved_within[a - 1] | self.perception.moved_at[at];
             }
         }
     }
@@ -726,35 +810,47 @@ impl World {
     /// robots whose surroundings may have changed cast their rays again.
     fn cast_proximity(&mut self) {
         let n = self.len();
-        if self.prox_valid {
-            self.recast.copy_from_slice(&self.moved);
-            for &(i, j) in self.prox_pairs.iter().chain(&self.prox_pairs_before) {
+        if self.perception.prox_valid {
+            self.perception
+                .recast
+                .copy_from_slice(&self.perception.moved);
+            for &(i, j) in self
+                .perception
+                .prox_pairs
+                .iter()
+                .chain(&self.perception.prox_pairs_before)
+            {
                 let (i, j) = (i as usize, j as usize);
-                if self.moved[i] || self.moved[j] {
-                    self.recast[i] = true;
-                    self.recast[j] = true;
+                if self.perception.moved[i] || self.perception.moved[j] {
+                    self.perception.recast[i] = true;
+                    self.perception.recast[j] = true;
                 }
             }
         } else {
-            self.recast.iter_mut().for_each(|r| *r = true);
+            self.perception.recast.iter_mut().for_each(|r| *r = true);
         }
         for i in 0..n {
-            if self.recast[i] {
-                self.prox_dist[i] = [f64::INFINITY; 8];
+            if self.perception.recast[i] {
+                self.perception.prox_dist[i] = [f64::INFINITY; 8];
             }
         }
-        let (x, y, rays, prox) = (&self.x, &self.y, &self.rays, &mut self.prox_dist);
-        for &(i, j) in &self.prox_pairs {
+        let (x, y, rays, prox) = (
+            &self.truth.x,
+            &self.truth.y,
+            &self.perception.rays,
+            &mut self.perception.prox_dist,
+        );
+        for &(i, j) in &self.perception.prox_pairs {
             let (i, j) = (i as usize, j as usize);
-            if self.recast[i] {
+            if self.perception.recast[i] {
                 cast_rays(i, j, x, y, &rays[i], &mut prox[i]);
             }
-            if self.recast[j] {
+            if self.perception.recast[j] {
                 cast_rays(j, i, x, y, &rays[j], &mut prox[j]);
             }
         }
         self.cast_at_walls();
-        self.prox_valid = true;
+        self.perception.prox_valid = true;
     }
 
     /// One pass over the pairs within occluder reach, in the grid's order: contact
@@ -765,14 +861,20 @@ impl World {
     /// is the same. The work is done inside the grid's scan, so no list of the pairs is
     /// built except, above [`MASK_ROBOTS`] robots, for the adjacency lists.
     fn pair_pass(&mut self, tick: u32, proximity: bool, messages: bool) {
-        self.near_pairs.clear();
-        self.rab_len = 0;
-        self.reach_pairs.clear();
-        std::mem::swap(&mut self.prox_pairs, &mut self.prox_pairs_before);
-        self.prox_pairs.clear();
+        self.contacts.near_pairs.clear();
+        self.perception.rab_len = 0;
+        self.perception.reach_pairs.clear();
+        std::mem::swap(
+            &mut self.perception.prox_pairs,
+            &mut self.perception.prox_pairs_before,
+        );
+        self.perception.prox_pairs.clear();
         let masked = self.masked();
-        let (x, y) = (&self.x, &self.y);
-        let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
+        let (x, y) = (&self.truth.x, &self.truth.y);
+        let (near, prox) = (
+            &mut self.contacts.near_pairs,
+            &mut self.perception.prox_pairs,
+        );
         if !messages {
             let lim = if proximity {
                 PROX_REACH.max(NEAR)
@@ -801,18 +903,21 @@ impl World {
     /// or without proximity (constants: the pass's tests on them are resolved at compile
     /// time instead of once per pair).
     fn reception_pass<const MASKED: bool, const PROXIMITY: bool>(&mut self, tick: u32) {
-        let (x, y) = (&self.x, &self.y);
-        let (near, prox) = (&mut self.near_pairs, &mut self.prox_pairs);
-        let (key, th) = (self.loss_key, self.loss_threshold);
+        let (x, y) = (&self.truth.x, &self.truth.y);
+        let (near, prox) = (
+            &mut self.contacts.near_pairs,
+            &mut self.perception.prox_pairs,
+        );
+        let (key, th) = (self.streams.loss_key, self.streams.loss_threshold);
         let n = x.len();
-        let masks = &mut *self.near_mask;
+        let masks = &mut *self.perception.near_mask;
         if MASKED {
             masks[..n].fill(0);
-            for (k, xy) in self.mask_xy[..n].iter_mut().enumerate() {
+            for (k, xy) in self.perception.mask_xy[..n].iter_mut().enumerate() {
                 *xy = (x[k], y[k]);
             }
         }
-        let (rab, reach) = (&mut self.rab, &mut self.reach_pairs);
+        let (rab, reach) = (&mut self.perception.rab, &mut self.perception.reach_pairs);
         // Room for both messages of every pair: at most 64 · 63 entries for masked
         // swarms, so the pass needs no test per pair; larger swarms grow it as needed.
         if MASKED && rab.len() < n * n.saturating_sub(1) {
@@ -852,7 +957,7 @@ impl World {
                     prox.push((i, j));
                 }
             });
-        self.rab_len = survivors;
+        self.perception.rab_len = survivors;
     }
 
     /// Proximity hits on the walls, only for robots whose rays can reach them (and that
@@ -860,8 +965,8 @@ impl World {
     fn cast_at_walls(&mut self) {
         let wall_reach = self.arena.inner_apothem - PROX_RING - PROX_RANGE;
         for i in 0..self.len() {
-            let (x, y) = (self.x[i], self.y[i]);
-            if !self.recast[i] || x * x + y * y < wall_reach * wall_reach {
+            let (x, y) = (self.truth.x[i], self.truth.y[i]);
+            if !self.perception.recast[i] || x * x + y * y < wall_reach * wall_reach {
                 continue;
             }
             // Only the one or two walls within the rays' reach can be hit.
@@ -873,7 +978,7 @@ impl World {
                 continue;
             }
             for k in 0..8 {
-                let (ux, uy) = self.rays[i][k];
+                let (ux, uy) = self.perception.rays[i][k];
                 if let Some(t) = self.arena.ray_to_walls_among(
                     &walls[..m],
                     x + PROX_RING * ux,
@@ -882,7 +987,7 @@ impl World {
                     uy,
                     PROX_RANGE,
                 ) {
-                    let slot = &mut self.prox_dist[i][k];
+                    let slot = &mut self.perception.prox_dist[i][k];
                     *slot = slot.min(t);
                 }
             }
@@ -893,33 +998,36 @@ impl World {
     /// distances are `adj[adj_start[i]..adj_start[i + 1]]`.
     fn build_adjacency(&mut self) {
         let n = self.len();
-        self.adj_start.clear();
-        self.adj_start.resize(n + 1, 0);
-        for &(i, j, _) in &self.reach_pairs {
-            self.adj_start[i as usize + 1] += 1;
-            self.adj_start[j as usize + 1] += 1;
+        self.perception.adj_start.clear();
+        self.perception.adj_start.resize(n + 1, 0);
+        for &(i, j, _) in &self.perception.reach_pairs {
+            self.perception.adj_start[i as usize + 1] += 1;
+            self.perception.adj_start[j as usize + 1] += 1;
         }
         for i in 0..n {
-            self.adj_start[i + 1] += self.adj_start[i];
+            self.perception.adj_start[i + 1] += self.perception.adj_start[i];
         }
-        self.adj
-            .resize(self.adj_start[n] as usize, Neighbour::default());
-        self.adj_fill.clear();
-        self.adj_fill.extend_from_slice(&self.adj_start[..n]);
-        for &(i, j, d) in &self.reach_pairs {
+        self.perception
+            .adj
+            .resize(self.perception.adj_start[n] as usize, Neighbour::default());
+        self.perception.adj_fill.clear();
+        self.perception
+            .adj_fill
+            .extend_from_slice(&self.perception.adj_start[..n]);
+        for &(i, j, d) in &self.perception.reach_pairs {
             let (i, j) = (i as usize, j as usize);
-            let slot = &mut self.adj_fill[i];
-            self.adj[*slot as usize] = Neighbour {
+            let slot = &mut self.perception.adj_fill[i];
+            self.perception.adj[*slot as usize] = Neighbour {
                 d,
-                x: self.x[j],
-                y: self.y[j],
+                x: self.truth.x[j],
+                y: self.truth.y[j],
             };
             *slot += 1;
-            let slot = &mut self.adj_fill[j];
-            self.adj[*slot as usize] = Neighbour {
+            let slot = &mut self.perception.adj_fill[j];
+            self.perception.adj[*slot as usize] = Neighbour {
                 d,
-                x: self.x[i],
-                y: self.y[i],
+                x: self.truth.x[i],
+                y: self.truth.y[i],
             };
             *slot += 1;
         }
@@ -929,8 +1037,8 @@ impl World {
     fn deliver_messages(&mut self) {
         let n = self.len();
         let masked = self.masked();
-        for m in 0..self.rab_len {
-            let (r, s) = self.rab[m];
+        for m in 0..self.perception.rab_len {
+            let (r, s) = self.perception.rab[m];
             let (r, s) = (r as usize, s as usize);
             if masked {
                 self.deliver_masked(s, r, s * n + r);
@@ -941,11 +1049,11 @@ impl World {
                 continue;
             }
             let (range_cm, bearing) = self.range_bearing(r, dx, dy, d);
-            self.sensors[r].packets.push(RabPacket {
+            self.perception.sensors[r].packets.push(RabPacket {
                 sender: s as u16,
                 range_cm,
                 bearing,
-                signal: self.signal[s],
+                signal: self.truth.signal[s],
             });
         }
         self.sort_packets();
@@ -954,12 +1062,12 @@ impl World {
     /// [`World::deliver_messages`] of one message for swarms up to [`MASK_ROBOTS`], with
     /// the pair's last test (see `World::memo`).
     fn deliver_masked(&mut self, s: usize, r: usize, pair: usize) {
-        let Some(&last) = self.memo.get(pair) else {
+        let Some(&last) = self.perception.memo.get(pair) else {
             return;
         };
-        let age = self.sensings.wrapping_sub(last.sensing) as usize;
+        let age = self.perception.sensings.wrapping_sub(last.sensing) as usize;
         let moved = if last.valid && age < MEMO_SENSINGS {
-            self.moved_within[age]
+            self.perception.moved_within[age]
         } else {
             u64::MAX
         };
@@ -977,16 +1085,16 @@ impl World {
                 let (dx, dy, d) = self.offset(s, r);
                 (range_cm, bearing) = self.range_bearing(r, dx, dy, d);
             }
-            self.sensors[r].packets.push(RabPacket {
+            self.perception.sensors[r].packets.push(RabPacket {
                 sender: s as u16,
                 range_cm,
                 bearing,
-                signal: self.signal[s],
+                signal: self.truth.signal[s],
             });
         }
-        self.memo[pair] = PairMemo {
+        self.perception.memo[pair] = PairMemo {
             valid: true,
-            sensing: self.sensings,
+            sensing: self.perception.sensings,
             blocked,
             range_cm,
             bearing,
@@ -997,8 +1105,8 @@ impl World {
     /// bit for bit (it squares the same differences, up to a sign).
     #[inline]
     fn offset(&self, s: usize, r: usize) -> (f64, f64, f64) {
-        let dx = self.x[s] - self.x[r];
-        let dy = self.y[s] - self.y[r];
+        let dx = self.truth.x[s] - self.truth.x[r];
+        let dy = self.truth.y[s] - self.truth.y[r];
         (dx, dy, (dx * dx + dy * dy).sqrt())
     }
 
@@ -1006,7 +1114,7 @@ impl World {
     /// ([`World::offset`]) of its sender.
     #[inline]
     fn range_bearing(&self, r: usize, dx: f64, dy: f64, d: f64) -> (f64, f64) {
-        let (c, sn) = (self.cos[r], self.sin[r]);
+        let (c, sn) = (self.trig.cos[r], self.trig.sin[r]);
         let lx = c * dx + sn * dy;
         let ly = -sn * dx + c * dy;
         (100.0 * d - 2.0 * 100.0 * ROBOT_RADIUS, ly.atan2(lx))
@@ -1014,7 +1122,7 @@ impl World {
 
     /// Each receiver's packets in sender order.
     fn sort_packets(&mut self) {
-        for s in &mut self.sensors {
+        for s in &mut self.perception.sensors {
             if s.packets.len() > 1 {
                 s.packets.sort_unstable_by_key(|p| p.sender);
             }
@@ -1038,27 +1146,27 @@ impl World {
     ) {
         let (pn, gn) = (self.noise.proximity, self.noise.ground);
         let batched = pn > 0.0 && gn > 0.0;
-        let ground_kept = ground && self.ground_valid;
+        let ground_kept = ground && self.perception.ground_valid;
         for i in 0..self.len() {
-            let v = &mut self.clean[i];
-            if !proximity || self.recast[i] {
+            let v = &mut self.perception.clean[i];
+            if !proximity || self.perception.recast[i] {
                 for k in 0..8 {
-                    v[k] = proximity_value(self.prox_dist[i][k]);
+                    v[k] = proximity_value(self.perception.prox_dist[i][k]);
                 }
             }
             if !ground {
                 v[8..].fill(0.0);
-            } else if !ground_kept || self.moved[i] {
-                let (c, s) = (self.cos[i], self.sin[i]);
+            } else if !ground_kept || self.perception.moved[i] {
+                let (c, s) = (self.trig.cos[i], self.trig.sin[i]);
                 for (k, &(ox, oy)) in GROUND_OFFSETS.iter().enumerate() {
-                    let gx = self.x[i] + c * ox - s * oy;
-                    let gy = self.y[i] + s * ox + c * oy;
+                    let gx = self.truth.x[i] + c * ox - s * oy;
+                    let gy = self.truth.y[i] + s * ox + c * oy;
                     v[8 + k] = floor(gx, gy);
                 }
             }
             let v = *v;
-            let rng = &mut self.sensor_rng[i];
-            let sensors = &mut self.sensors[i];
+            let rng = &mut self.streams.sensor[i];
+            let sensors = &mut self.perception.sensors[i];
             if batched {
                 let u = uniforms(rng);
                 for k in 0..8 {
@@ -1076,7 +1184,7 @@ impl World {
                 }
             }
         }
-        self.ground_valid = ground;
+        self.perception.ground_valid = ground;
     }
 
     /// Whether the occluder candidates are kept as neighbour masks (else as CSR lists).
@@ -1090,9 +1198,15 @@ impl World {
         if self.masked() {
             return self.occluded_masked(s, r);
         }
-        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
+        let sight = Sight::new(
+            self.truth.x[s],
+            self.truth.y[s],
+            self.truth.x[r],
+            self.truth.y[r],
+        );
         let reach = d + ROBOT_RADIUS;
-        let nb = &self.adj[self.adj_start[r] as usize..self.adj_start[r + 1] as usize];
+        let nb = &self.perception.adj
+            [self.perception.adj_start[r] as usize..self.perception.adj_start[r + 1] as usize];
         // The sender itself needs no test of its own: its t is 0. The filter also rejects a
         // robot not nearer than the sender plus a radius.
         nb.iter()
@@ -1113,8 +1227,13 @@ impl World {
     /// still blocks, and the answer (whether any common neighbour blocks) is the same
     /// whichever blocker is found.
     fn occluded_masked(&mut self, s: usize, r: usize) -> bool {
-        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
-        let xy = &self.mask_xy;
+        let sight = Sight::new(
+            self.truth.x[s],
+            self.truth.y[s],
+            self.truth.x[r],
+            self.truth.y[r],
+        );
+        let xy = &self.perception.mask_xy;
         let passes = |k: usize| {
             let (cx, cy) = xy[k & 63];
             sight.may_block(cx, cy)
@@ -1123,8 +1242,8 @@ impl World {
             let (cx, cy) = xy[k & 63];
             sight.blocks(cx, cy)
         };
-        let common = self.near_mask[s & 63] & self.near_mask[r & 63];
-        let last = &mut self.last_blocker[s & 63][r & 63];
+        let common = self.perception.near_mask[s & 63] & self.perception.near_mask[r & 63];
+        let last = &mut self.perception.last_blocker[s & 63][r & 63];
         let hint = usize::from(*last) & 63;
         if (common >> hint) & 1 == 1 && passes(hint) && blocks(hint) {
             return true;
@@ -1133,7 +1252,7 @@ impl World {
         // branch (over all robots, a plain loop; then kept for the common neighbours), and
         // only the few robots that pass it take the exact test.
         let mut candidates = 0;
-        for k in 0..self.x.len().min(MASK_ROBOTS) {
+        for k in 0..self.truth.x.len().min(MASK_ROBOTS) {
             candidates |= u64::from(passes(k)) << k;
         }
         first_blocker(candidates & common, last, blocks)
@@ -1143,13 +1262,23 @@ impl World {
     /// form): when no robot was blocking it at its last test and neither end has moved
     /// since, only a robot that moved since can block it now.
     fn moved_blocker(&mut self, s: usize, r: usize, moved: u64) -> bool {
-        let sight = Sight::new(self.x[s], self.y[s], self.x[r], self.y[r]);
-        let candidates = self.near_mask[s & 63] & self.near_mask[r & 63] & moved;
-        let xy = &self.mask_xy;
-        first_blocker(candidates, &mut self.last_blocker[s & 63][r & 63], |k| {
-            let (cx, cy) = xy[k];
-            sight.may_block(cx, cy) && sight.blocks(cx, cy)
-        })
+        let sight = Sight::new(
+            self.truth.x[s],
+            self.truth.y[s],
+            self.truth.x[r],
+            self.truth.y[r],
+        );
+        let candidates =
+            self.perception.near_mask[s & 63] & self.perception.near_mask[r & 63] & moved;
+        let xy = &self.perception.mask_xy;
+        first_blocker(
+            candidates,
+            &mut self.perception.last_blocker[s & 63][r & 63],
+            |k| {
+                let (cx, cy) = xy[k];
+                sight.may_block(cx, cy) && sight.blocks(cx, cy)
+            },
+        )
     }
 
     /// True when no two robots overlap and every robot lies inside the arena (within
@@ -1158,12 +1287,12 @@ impl World {
         let n = self.len();
         let lim = 2.0 * ROBOT_RADIUS - OVERLAP_TOL;
         for i in 0..n {
-            if self.arena.wall_excess(self.x[i], self.y[i]) > OVERLAP_TOL {
+            if self.arena.wall_excess(self.truth.x[i], self.truth.y[i]) > OVERLAP_TOL {
                 return false;
             }
             for j in i + 1..n {
-                let dx = self.x[j] - self.x[i];
-                let dy = self.y[j] - self.y[i];
+                let dx = self.truth.x[j] - self.truth.x[i];
+                let dy = self.truth.y[j] - self.truth.y[i];
                 if dx * dx + dy * dy < lim * lim {
                     return false;
                 }
@@ -1245,7 +1374,7 @@ fn sqrt_below(c: f64) -> f64 {
 }
 
 #[inline]
-fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn add_uniform(v: f64, level: f64, rng: &mut ChaCha8Rng) -> f64 {
     if level <= 0.0 {
         return v.clamp(0.0, 1.0);
     }
@@ -1411,23 +1540,29 @@ mod tests {
             // A few robots move or turn a little (in place, so no overlap), the rest stand.
             for _ in 0..3 {
                 let k = rng.random_range(0..poses.len());
-                w.theta[k] += rng.random_range(-0.5..0.5);
-                w.x[k] += rng.random_range(-0.004..0.004);
+                w.truth.theta[k] += rng.random_range(-0.5..0.5);
+                w.truth.x[k] += rng.random_range(-0.004..0.004);
             }
             w.sense(t, &grey);
-            let now: Vec<_> = (0..w.len()).map(|i| (w.x[i], w.y[i], w.theta[i])).collect();
+            let now: Vec<_> = (0..w.len())
+                .map(|i| (w.truth.x[i], w.truth.y[i], w.truth.theta[i]))
+                .collect();
             let mut fresh = world(&now);
             fresh.sense(t, &grey);
             for i in 0..w.len() {
                 assert_eq!(
-                    w.sensors[i].proximity.map(f64::to_bits),
-                    fresh.sensors[i].proximity.map(f64::to_bits),
+                    w.perception.sensors[i].proximity.map(f64::to_bits),
+                    fresh.perception.sensors[i].proximity.map(f64::to_bits),
                     "tick {t} robot {i}"
                 );
             }
         }
-        assert!(w.recast.iter().any(|r| !r), "some robots kept their hits");
+        assert!(
+            w.perception.recast.iter().any(|r| !r),
+            "some robots kept their hits"
+        );
         let seen = w
+            .perception
             .sensors
             .iter()
             .flat_map(|s| s.proximity)
@@ -1468,7 +1603,7 @@ mod tests {
         let x0 = crate::arena::INNER_APOTHEM - PROX_RING - 0.02;
         let mut w = world(&[(x0, 0.0, -11.25f64.to_radians())]);
         w.sense(1, &grey);
-        let p = w.sensors[0].proximity;
+        let p = w.perception.sensors[0].proximity;
         assert!((p[0] - proximity_value(0.02)).abs() < 1e-12, "{p:?}");
         // Ray 7 points at −45° from the wall normal, from a start 0.036·cos 45° further in x.
         let c45 = 45f64.to_radians().cos();
@@ -1486,7 +1621,7 @@ mod tests {
         let dist = PROX_RING + 0.02 + ROBOT_RADIUS;
         let mut w = world(&[(0.0, 0.0, h), (dist, 0.0, 0.0)]);
         w.sense(1, &grey);
-        let p = w.sensors[0].proximity;
+        let p = w.perception.sensors[0].proximity;
         assert!((p[0] - proximity_value(0.02)).abs() < 1e-12, "{p:?}");
         assert!(p[0] > 0.3);
         assert_eq!(p[4], 0.0);
@@ -1496,9 +1631,9 @@ mod tests {
     fn messages_range_bearing_and_occlusion() {
         // A at the origin facing +y; B 0.2 m to its right (+x); C behind B at 0.4 m.
         let mut w = world(&[(0.0, 0.0, FRAC_PI_2), (0.2, 0.0, 0.0), (0.4, 0.0, PI)]);
-        w.signal = vec![1, 2, 3];
+        w.truth.signal = vec![1, 2, 3];
         w.sense(1, &grey);
-        let a = &w.sensors[0].packets;
+        let a = &w.perception.sensors[0].packets;
         assert_eq!(a.len(), 1, "C is hidden behind B: {a:?}");
         assert_eq!(a[0].sender, 1);
         assert_eq!(a[0].signal, 2);
@@ -1507,9 +1642,9 @@ mod tests {
             (a[0].bearing + FRAC_PI_2).abs() < 1e-12,
             "B is on A's right"
         );
-        let b = &w.sensors[1].packets;
+        let b = &w.perception.sensors[1].packets;
         assert_eq!(b.iter().map(|p| p.sender).collect::<Vec<_>>(), vec![0, 2]);
-        let c = &w.sensors[2].packets;
+        let c = &w.perception.sensors[2].packets;
         assert_eq!(c.len(), 1);
         // C faces −x, so B (at −x of C) is straight ahead.
         assert!(c[0].bearing.abs() < 1e-12);
@@ -1524,14 +1659,16 @@ mod tests {
             .map(|r| {
                 (0..n)
                     .filter(|&s| {
-                        let (ex, ey) = (w.x[r] - w.x[s], w.y[r] - w.y[s]);
+                        let (ex, ey) = (w.truth.x[r] - w.truth.x[s], w.truth.y[r] - w.truth.y[s]);
                         let len2 = ex * ex + ey * ey;
                         s != r
                             && len2.sqrt() < RAB_RANGE
                             && !(0..n).any(|k| {
-                                let t = ((w.x[k] - w.x[s]) * ex + (w.y[k] - w.y[s]) * ey) / len2;
-                                let px = w.x[s] + t * ex - w.x[k];
-                                let py = w.y[s] + t * ey - w.y[k];
+                                let t = ((w.truth.x[k] - w.truth.x[s]) * ex
+                                    + (w.truth.y[k] - w.truth.y[s]) * ey)
+                                    / len2;
+                                let px = w.truth.x[s] + t * ex - w.truth.x[k];
+                                let py = w.truth.y[s] + t * ey - w.truth.y[k];
                                 t > 0.0 && t < 1.0 && px * px + py * py < rr
                             })
                     })
@@ -1566,12 +1703,13 @@ mod tests {
                 let step = [0, 3, 0, 5][tick as usize - 1];
                 if step > 0 {
                     for i in (0..n).step_by(step) {
-                        w.x[i] += rng.random_range(-0.01..0.01);
-                        w.y[i] += rng.random_range(-0.01..0.01);
+                        w.truth.x[i] += rng.random_range(-0.01..0.01);
+                        w.truth.y[i] += rng.random_range(-0.01..0.01);
                     }
                 }
                 w.sense(tick, &grey);
                 let got: Vec<Vec<u16>> = w
+                    .perception
                     .sensors
                     .iter()
                     .map(|s| s.packets.iter().map(|p| p.sender).collect())
@@ -1585,11 +1723,17 @@ mod tests {
                 assert_eq!(got, want, "n = {n}, tick {tick}");
             }
             // The remembered ranges and bearings are the ones a fresh world computes.
-            let poses: Vec<_> = (0..n).map(|i| (w.x[i], w.y[i], w.theta[i])).collect();
+            let poses: Vec<_> = (0..n)
+                .map(|i| (w.truth.x[i], w.truth.y[i], w.truth.theta[i]))
+                .collect();
             let mut fresh = world(&poses);
             fresh.sense(4, &grey);
             let packets = |w: &World| -> Vec<RabPacket> {
-                w.sensors.iter().flat_map(|s| s.packets.clone()).collect()
+                w.perception
+                    .sensors
+                    .iter()
+                    .flat_map(|s| s.packets.clone())
+                    .collect()
             };
             assert_eq!(packets(&w), packets(&fresh), "n = {n}");
         }
@@ -1599,7 +1743,11 @@ mod tests {
     fn messages_stop_at_seventy_centimetres() {
         let mut w = world(&[(0.0, 0.0, 0.0), (0.699, 0.0, 0.0), (-0.7001, 0.0, 0.0)]);
         w.sense(1, &grey);
-        let senders: Vec<u16> = w.sensors[0].packets.iter().map(|p| p.sender).collect();
+        let senders: Vec<u16> = w.perception.sensors[0]
+            .packets
+            .iter()
+            .map(|p| p.sender)
+            .collect();
         assert_eq!(senders, vec![1]);
     }
 
@@ -1615,10 +1763,20 @@ mod tests {
         let (mut got, mut all) = (0usize, 0usize);
         let mut clean = world(&poses);
         clean.sense(1, &grey);
-        let visible: usize = clean.sensors.iter().map(|s| s.packets.len()).sum();
+        let visible: usize = clean
+            .perception
+            .sensors
+            .iter()
+            .map(|s| s.packets.len())
+            .sum();
         for t in 1..=400 {
             w.sense(t, &grey);
-            got += w.sensors.iter().map(|s| s.packets.len()).sum::<usize>();
+            got += w
+                .perception
+                .sensors
+                .iter()
+                .map(|s| s.packets.len())
+                .sum::<usize>();
             all += visible;
         }
         let kept = got as f64 / all as f64;
@@ -1638,10 +1796,10 @@ mod tests {
         };
         let mut w = world(&[(0.19, 0.0, PI)]);
         w.sense(1, &floor);
-        assert_eq!(w.sensors[0].ground, [GREY; 3]);
+        assert_eq!(w.perception.sensors[0].ground, [GREY; 3]);
         let mut w = world(&[(0.17, 0.0, PI)]);
         w.sense(1, &floor);
-        assert_eq!(w.sensors[0].ground, [BLACK; 3]);
+        assert_eq!(w.perception.sensors[0].ground, [BLACK; 3]);
         // Noise stays in [0, 1].
         let mut w = World::new(
             Arena::standard(),
@@ -1651,11 +1809,11 @@ mod tests {
         );
         for t in 0..100 {
             w.sense(t, &floor);
-            assert!(w.sensors[0]
+            assert!(w.perception.sensors[0]
                 .ground
                 .iter()
                 .all(|&g| (0.0..=0.05).contains(&g)));
-            assert!(w.sensors[0]
+            assert!(w.perception.sensors[0]
                 .proximity
                 .iter()
                 .all(|&p| (0.0..=0.05).contains(&p)));
@@ -1685,15 +1843,19 @@ mod tests {
         // 100 sub-steps, each moving with the velocity of the previous solve: 0, then the
         // 1.5 N joint adds 0.0375 m/s per sub-step up to 0.12 m/s (3 ramp sub-steps).
         let x = 0.01 * (0.0375 + 0.075 + 0.1125 + 96.0 * 0.12);
-        assert!((w.x[0] - x).abs() < 1e-12, "x = {}", w.x[0]);
-        assert!(w.y[0].abs() < 1e-12);
+        assert!((w.truth.x[0] - x).abs() < 1e-12, "x = {}", w.truth.x[0]);
+        assert!(w.truth.y[0].abs() < 1e-12);
         let mut w = world(&[(0.0, 0.0, 0.0)]);
         drive(&mut w, -12.0, 12.0, 2);
         // The gear joint reaches the turning rate in one solve (its 1.5 N·m allows
         // 1530 rad/s²), so the first tick turns in 9 of its 10 sub-steps.
         let turn = 0.24 / INTERWHEEL * TICK;
-        assert!((w.theta[0] - 1.9 * turn).abs() < 1e-12, "{}", w.theta[0]);
-        assert!(w.x[0].abs() < 1e-12);
+        assert!(
+            (w.truth.theta[0] - 1.9 * turn).abs() < 1e-12,
+            "{}",
+            w.truth.theta[0]
+        );
+        assert!(w.truth.x[0].abs() < 1e-12);
     }
 
     #[test]
@@ -1703,7 +1865,7 @@ mod tests {
             drive(&mut w, 16.0, 16.0, 1);
             assert!(w.valid());
         }
-        assert!((w.x[0] - crate::arena::CENTRE_APOTHEM).abs() < 1e-4);
-        assert!(((w.x[2] - w.x[1]) - 2.0 * ROBOT_RADIUS).abs() < 1e-4);
+        assert!((w.truth.x[0] - crate::arena::CENTRE_APOTHEM).abs() < 1e-4);
+        assert!(((w.truth.x[2] - w.truth.x[1]) - 2.0 * ROBOT_RADIUS).abs() < 1e-4);
     }
 }
