@@ -163,6 +163,7 @@ pub mod grid;
 pub mod mission;
 pub mod noise;
 pub mod physics;
+pub mod reference;
 pub mod rng;
 pub mod run;
 pub mod sensing;
