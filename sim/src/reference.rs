@@ -79,11 +79,11 @@ impl Reference {
                 }
                 let rng = &mut self.sensor[i];
                 let mut out = RawSensors::default();
-                for k in 0..8 {
-                    out.proximity[k] = add_uniform(clean[k], self.noise.proximity, rng);
+                for (p, &v) in out.proximity.iter_mut().zip(&clean[..8]) {
+                    *p = add_uniform(v, self.noise.proximity, rng);
                 }
-                for k in 0..3 {
-                    out.ground[k] = add_uniform(clean[8 + k], self.noise.ground, rng);
+                for (g, &v) in out.ground.iter_mut().zip(&clean[8..]) {
+                    *g = add_uniform(v, self.noise.ground, rng);
                 }
                 out.packets = (0..n)
                     .filter(|&from| from != i)
@@ -157,7 +157,11 @@ mod tests {
         packets: usize,
     }
 
-    fn bits(r: &RawSensors) -> (Vec<u64>, Vec<(u16, u8, u64, u64)>) {
+    /// A robot's readings as bits: the 11 values, then (sender, signal, range, bearing)
+    /// per packet.
+    type Bits = (Vec<u64>, Vec<(u16, u8, u64, u64)>);
+
+    fn bits(r: &RawSensors) -> Bits {
         let values = r
             .proximity
             .iter()
