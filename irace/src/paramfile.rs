@@ -211,6 +211,14 @@ fn needs_quotes(v: &str) -> bool {
             .any(|c| c.is_whitespace() || matches!(c, ',' | '"' | '(' | ')' | '|' | '#'))
 }
 
+impl std::fmt::Display for Domain {
+    /// The domain as a parameter file writes it: `(a, b, "c d")` (values quoted when they
+    /// need it) or `(lower, upper)` (reals in the shortest form that reads back exactly).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&domain_string(self))
+    }
+}
+
 fn domain_string(d: &Domain) -> String {
     match d {
         Domain::Categorical(v) | Domain::Ordinal(v) => {
@@ -474,6 +482,18 @@ y     "--y "     r  (0.0, 10.0)   | algo == "b"
         assert_eq!(s.params()[2].domain.type_name(), "i,log");
         assert!(s.params()[4].is_fixed());
         assert_eq!(s.n_variable(), 4);
+        // Domains display as the file writes them.
+        let shown: Vec<String> = s.params().iter().map(|p| p.domain.to_string()).collect();
+        assert_eq!(
+            shown,
+            [
+                "(\"x, y\", \"\", plain)",
+                "(0.001, 10.0)",
+                "(1, 1024)",
+                "(low, mid, high)",
+                "(only)"
+            ]
+        );
     }
 
     #[test]
