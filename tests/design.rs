@@ -301,9 +301,9 @@ fn emitted_parameter_file_parses_and_its_assignments_decode() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let file = std::fs::read_to_string(d.join("p.txt")).expect("p.txt");
     let space = irace::ParameterSpace::parse(&file).expect("btc's irace reads it");
-    assert_eq!(space.len(), bt_eval::cedrata::space().params.len());
-    // The emitted text is what the library builds.
-    assert_eq!(file, bt_eval::cedrata::space().to_irace_file());
+    // It reads back to the space the library builds, and is the library's text.
+    assert!(space == *bt_cedrata::space());
+    assert_eq!(file, bt_cedrata::parameter_file());
     let _ = std::fs::remove_dir_all(&d);
 }
 

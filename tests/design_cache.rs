@@ -59,7 +59,7 @@ fn pruning_does_not_change_the_simulated_objective() {
         swarm_sim::run(&p, &Interpreter, &base.with_seed(seed)).map_or(f64::NAN, |r| r.objective)
     });
     let mut differ = 0;
-    for t in bt_eval::cedrata::random_trees(3, 60) {
+    for t in bt_cedrata::random_trees(3, 60) {
         let p = prune(&t);
         if !p.same(&t) {
             differ += 1;

@@ -34,8 +34,8 @@ fn target_runner_prints_minus_the_objective() {
         .parse()
         .expect("the cost is a number");
     // The same tree, decoded in-process and simulated by `btc simulate` directly.
-    let tree = bt_eval::cedrata::decode_args(&params.split_whitespace().collect::<Vec<_>>())
-        .expect("decodes");
+    let tree =
+        bt_cedrata::decode_args(&params.split_whitespace().collect::<Vec<_>>()).expect("decodes");
     let dir = std::env::temp_dir().join(format!("btc-runner-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("t.bt");
@@ -72,8 +72,8 @@ fn target_runner_reports_a_bad_configuration() {
 
 #[test]
 fn encoded_arguments_are_an_automode_command_line() {
-    for tree in bt_eval::cedrata::random_trees(7, 2000) {
-        let args = bt_eval::cedrata::encode_args(&tree).expect("Cedrata trees encode");
+    for tree in bt_cedrata::random_trees(7, 2000) {
+        let args = bt_cedrata::encode_args(&tree).expect("Cedrata trees encode");
         let imported = bt_compiler::automode::import(&args.join(" "))
             .unwrap_or_else(|p| panic!("{}: {p:?}", args.join(" ")));
         assert!(
@@ -103,11 +103,7 @@ fn r_irace_drives_btc() {
     for f in ["target-runner", "instances.txt"] {
         std::fs::copy(root().join("examples/irace").join(f), dir.join(f)).expect("copy");
     }
-    std::fs::write(
-        dir.join("parameters.txt"),
-        bt_eval::cedrata::space().to_irace_file(),
-    )
-    .expect("write");
+    std::fs::write(dir.join("parameters.txt"), bt_cedrata::parameter_file()).expect("write");
     std::fs::write(
         dir.join("scenario.txt"),
         "parameterFile = \"./parameters.txt\"\ntrainInstancesFile = \"./instances.txt\"\n\
@@ -136,6 +132,6 @@ fn r_irace_drives_btc() {
         .nth(1)
         .expect("R irace printed its elites");
     let args: Vec<&str> = line.split_whitespace().skip(1).collect();
-    bt_eval::cedrata::decode_args(&args).expect("the elite decodes");
+    bt_cedrata::decode_args(&args).expect("the elite decodes");
     let _ = std::fs::remove_dir_all(&dir);
 }

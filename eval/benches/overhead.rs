@@ -70,11 +70,12 @@ fn main() {
     // irace's extra step per job: decoding a configuration into a tree.
     use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let space = bt_eval::cedrata::space();
-    let assignments: Vec<_> = (0..10_000).map(|_| space.sample(&mut rng, 4)).collect();
+    let assignments: Vec<_> = (0..10_000)
+        .map(|_| bt_cedrata::sample(&mut rng, 4))
+        .collect();
     let t0 = Instant::now();
     for a in &assignments {
-        black_box(bt_eval::cedrata::decode(a).ok());
+        black_box(bt_cedrata::decode(a).ok());
     }
     let decode = t0.elapsed().as_secs_f64() / assignments.len() as f64;
 

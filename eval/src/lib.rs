@@ -13,7 +13,6 @@
 //!   state that lets a killed run resume;
 //! - [`progress::Progress`], the terminal progress bar;
 //! - [`session::DesignSession`], which ties the four together for `btc design`;
-//! - [`cedrata`], the Cedrata tree ⇄ irace parameter-vector encoding;
 //! - [`contract`], the tests every generational design method (GP, GE) instantiates.
 //!
 //! Architecture invariants:
@@ -33,7 +32,6 @@
 
 pub mod budget;
 pub mod cache;
-pub mod cedrata;
 pub mod checkpoint;
 pub mod contract;
 pub mod cpu_time;

@@ -7,7 +7,6 @@
 //! `--decode-parameters ARGS…` turns a target runner's arguments into a `.bt` tree (see
 //! `examples/irace/`).
 
-use bt_eval::cedrata;
 use bt_eval::checkpoint::write_atomic;
 use bt_eval::session::{DesignSession, SessionConfig};
 use bt_eval::{DesignLog, DesignSettings, Elite, Evaluator};
@@ -140,12 +139,11 @@ pub fn run(mut args: Args) -> u8 {
 }
 
 fn emit_parameters(out: Option<&Path>) -> u8 {
-    let text = cedrata::space().to_irace_file();
-    write_or_print(out, &text)
+    write_or_print(out, &bt_cedrata::parameter_file())
 }
 
 fn decode_parameters(params: &[String], out: Option<&Path>) -> u8 {
-    match cedrata::decode_args(params) {
+    match bt_cedrata::decode_args(params) {
         Ok(tree) => write_or_print(out, &bt_grammar::print(&tree)),
         Err(e) => {
             eprintln!("error: cannot decode the parameters: {e}");
@@ -484,25 +482,19 @@ mod methods {
         session: &DesignSession<E>,
         iterations: Option<u32>,
     ) -> Result<Best, String> {
-        let text = cedrata::space().to_irace_file();
-        let space = irace::ParameterSpace::parse(&text).map_err(|e| {
-            format!("internal error: the Cedrata parameter file does not parse: {e}")
-        })?;
+        let space = bt_cedrata::space();
         let settings = session.settings();
         let mut scenario = irace::Scenario::new(settings.budget);
         if let Some(n) = iterations {
             scenario.nb_iterations = n;
         }
-        let mut evaluator = IraceEvaluator {
-            session,
-            space: &space,
-        };
+        let mut evaluator = IraceEvaluator { session };
         let mut observer = IraceObserver {
             session,
             alive: 0,
             error: None,
         };
-        let result = irace::Irace::new(&space, &scenario).run_observed(
+        let result = irace::Irace::new(space, &scenario).run_observed(
             settings.seed,
             &mut evaluator,
             &mut observer,
@@ -520,7 +512,7 @@ mod methods {
             .elites
             .first()
             .ok_or_else(|| "irace returned no elite".to_string())?;
-        let tree = decode(&space, &best.configuration.values)
+        let tree = bt_cedrata::decode_values(&best.configuration.values)
             .map_err(|e| format!("internal error: the best configuration does not decode: {e}"))?;
         Ok(Best {
             tree,
@@ -529,25 +521,15 @@ mod methods {
         })
     }
 
-    fn decode(space: &irace::ParameterSpace, values: &[irace::Value]) -> Result<Tree, String> {
-        let a: cedrata::Assignment = space
-            .assignment(values)
-            .into_iter()
-            .filter_map(|(k, v)| v.map(|v| (k, v)))
-            .collect();
-        cedrata::decode(&a).map_err(|e| e.to_string())
-    }
-
     struct IraceEvaluator<'a, E> {
         session: &'a DesignSession<E>,
-        space: &'a irace::ParameterSpace,
     }
 
     impl<E: Evaluator> irace::Evaluator for IraceEvaluator<'_, E> {
         fn evaluate(&mut self, jobs: &[irace::Job<'_>]) -> Result<Vec<f64>, irace::EvalError> {
             let mut trees: Vec<Tree> = Vec::with_capacity(jobs.len());
             for j in jobs {
-                let t = decode(self.space, &j.configuration.values).map_err(|e| {
+                let t = bt_cedrata::decode_values(&j.configuration.values).map_err(|e| {
                     irace::EvalError(format!(
                         "configuration {} does not decode: {e}",
                         j.configuration.id
@@ -592,9 +574,9 @@ mod methods {
                 .elites
                 .iter()
                 .map(|e| {
-                    let a: cedrata::Assignment = e.values.0.iter().cloned().collect();
+                    let a: bt_cedrata::Assignment = e.values.0.iter().cloned().collect();
                     Elite {
-                        tree: cedrata::decode(&a)
+                        tree: bt_cedrata::decode(&a)
                             .map(|t| bt_grammar::print_one_line(&t))
                             .unwrap_or_else(|err| format!("<undecodable: {err}>")),
                         mean: -e.mean_cost,

@@ -55,6 +55,7 @@
 use bt_grammar::catalogue::{LeafKind, ModuleId, ParamType, Signal, Value};
 use bt_grammar::check::{MAX_ACTIONS, MAX_CHILDREN, MAX_CONDITIONS, MAX_LEVELS};
 use bt_grammar::{ControlKind, Leaf, Node, NodeKind, Tree};
+use irace::{Domain, Expr, Parameter, ParameterSpace};
 use rand::Rng;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -62,43 +63,6 @@ use std::sync::OnceLock;
 
 /// An assignment: the value (as irace writes it) of every active parameter, by name.
 pub type Assignment = BTreeMap<String, String>;
-
-/// The domain of one parameter.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Domain {
-    /// Categorical values; one value makes a fixed parameter.
-    Cat(Vec<String>),
-    Int(i64, i64),
-    Real(f64, f64),
-}
-
-/// One atom of a condition. A condition is a conjunction of atoms; an atom on an inactive
-/// parameter is NA, which makes the parameter inactive (irace's rule).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Atom {
-    /// An integer parameter is greater than a constant.
-    Greater(String, i64),
-    /// A categorical parameter is one of the values.
-    In(String, Vec<String>),
-}
-
-/// One parameter of the space.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ParamDef {
-    pub name: String,
-    /// The switch, without the trailing space of irace's label.
-    pub switch: String,
-    pub domain: Domain,
-    /// Conjunction of atoms; empty = always active.
-    pub condition: Vec<Atom>,
-}
-
-/// The Cedrata parameter space, in dependency order (a condition only names earlier
-/// parameters).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Space {
-    pub params: Vec<ParamDef>,
-}
 
 /// Why a parameter vector does not decode.
 #[derive(Clone, Debug, PartialEq)]
@@ -173,13 +137,16 @@ fn needs_fixed_p(module: ModuleId) -> bool {
     )
 }
 
-fn domain_of(ty: ParamType) -> Domain {
+/// The irace parameter of a module parameter's type: integers and reals keep their
+/// bounds, a signal is categorical (`7` = any).
+fn parameter_of(name: &str, switch: &str, ty: ParamType) -> Parameter {
     match ty {
-        ParamType::Int { min, max } => Domain::Int(min, max),
-        ParamType::Real { min, max, .. } => Domain::Real(min, max),
+        ParamType::Int { min, max } => Parameter::integer(name, switch, min, max),
+        ParamType::Real { min, max, .. } => Parameter::real(name, switch, min, max),
         ParamType::Signal { any_allowed } => {
             let top = if any_allowed { 7 } else { 6 };
-            Domain::Cat((1..=top).map(|s| s.to_string()).collect())
+            let values: Vec<String> = (1..=top).map(|s| s.to_string()).collect();
+            Parameter::categorical(name, switch, &values)
         }
     }
 }
@@ -192,48 +159,53 @@ fn module_from_code(kind: LeafKind, code: &str) -> Option<ModuleId> {
     ModuleId::of_kind(kind).find(|m| module_code(*m) == code)
 }
 
-fn strs(v: &[&str]) -> Vec<String> {
-    v.iter().map(|s| s.to_string()).collect()
+/// irace's label of a switch: the switch and the space before the value.
+fn label(switch: &str) -> String {
+    format!("{switch} ")
 }
 
-fn leaf_params(id: &str, params: &mut Vec<ParamDef>) {
+/// `name == "v"` for one value, `name %in% c("v1", …)` for several (the parameter file's
+/// spelling, so that the file reads back to this very expression).
+fn is_one_of<S: AsRef<str>>(name: &str, values: &[S]) -> Expr {
+    match values {
+        [v] => Expr::param(name).eq(Expr::str(v.as_ref())),
+        _ => Expr::param(name).in_strs(values),
+    }
+}
+
+/// `name > k`.
+fn greater(name: &str, k: usize) -> Expr {
+    Expr::param(name).gt(Expr::num(k as f64))
+}
+
+fn leaf_params(id: &str, params: &mut Vec<Parameter>) {
     let n = format!("N{id}");
     let a = format!("A{id}");
     let c = format!("C{id}");
-    params.push(ParamDef {
-        name: a.clone(),
-        switch: format!("--a{id}"),
-        domain: Domain::Cat(
-            ModuleId::of_kind(LeafKind::Action)
-                .map(module_code)
-                .collect(),
-        ),
-        condition: vec![Atom::In(n.clone(), strs(&[ACTION_CODE]))],
-    });
-    params.push(ParamDef {
-        name: c.clone(),
-        switch: format!("--c{id}"),
-        domain: Domain::Cat(
-            ModuleId::of_kind(LeafKind::Condition)
-                .map(module_code)
-                .collect(),
-        ),
-        condition: vec![Atom::In(n, strs(&[CONDITION_CODE]))],
-    });
-    params.push(ParamDef {
-        name: format!("PA{id}"),
-        switch: format!("--p{id}"),
-        domain: Domain::Cat(strs(&["0"])),
-        condition: vec![Atom::In(
-            a.clone(),
-            ModuleId::of_kind(LeafKind::Action)
-                .filter(|m| needs_fixed_p(*m))
-                .map(module_code)
-                .collect(),
-        )],
-    });
+    let actions: Vec<String> = ModuleId::of_kind(LeafKind::Action)
+        .map(module_code)
+        .collect();
+    let conditions: Vec<String> = ModuleId::of_kind(LeafKind::Condition)
+        .map(module_code)
+        .collect();
+    params.push(
+        Parameter::categorical(&a, &label(&format!("--a{id}")), &actions)
+            .condition(is_one_of(&n, &[ACTION_CODE])),
+    );
+    params.push(
+        Parameter::categorical(&c, &label(&format!("--c{id}")), &conditions)
+            .condition(is_one_of(&n, &[CONDITION_CODE])),
+    );
+    let fixed_p: Vec<String> = ModuleId::of_kind(LeafKind::Action)
+        .filter(|m| needs_fixed_p(*m))
+        .map(module_code)
+        .collect();
+    params.push(
+        Parameter::categorical(&format!("PA{id}"), &label(&format!("--p{id}")), &["0"])
+            .condition(is_one_of(&a, &fixed_p)),
+    );
     // One parameter per (name, slot); its condition lists every module that uses it.
-    let mut by_name: Vec<(String, String, Domain, String, Vec<String>)> = Vec::new();
+    let mut by_name: Vec<(String, String, ParamType, &str, Vec<String>)> = Vec::new();
     for m in ModuleId::ALL {
         let spec = m.spec();
         let selector = match m.kind() {
@@ -247,174 +219,169 @@ fn leaf_params(id: &str, params: &mut Vec<ParamDef>) {
                 Some(e) => e.4.push(module_code(m)),
                 None => by_name.push((
                     name,
-                    format!("--{key}{id}"),
-                    domain_of(p.ty),
-                    selector.clone(),
+                    label(&format!("--{key}{id}")),
+                    p.ty,
+                    selector,
                     vec![module_code(m)],
                 )),
             }
         }
     }
-    for (name, switch, domain, selector, codes) in by_name {
-        params.push(ParamDef {
-            name,
-            switch,
-            domain,
-            condition: vec![Atom::In(selector, codes)],
-        });
+    for (name, switch, ty, selector, codes) in by_name {
+        params.push(parameter_of(&name, &switch, ty).condition(is_one_of(selector, &codes)));
     }
 }
 
-fn build_space() -> Space {
+fn build_space() -> ParameterSpace {
+    let max = MAX_CHILDREN as i64;
     let mut params = vec![
-        ParamDef {
-            name: "RootNode".into(),
-            switch: "--nroot".into(),
-            domain: Domain::Cat(strs(&CONTROL_CODES)),
-            condition: vec![],
-        },
-        ParamDef {
-            name: "NumChildsRoot".into(),
-            switch: "--nchildroot".into(),
-            domain: Domain::Int(1, MAX_CHILDREN as i64),
-            condition: vec![],
-        },
+        Parameter::categorical("RootNode", &label("--nroot"), &CONTROL_CODES),
+        Parameter::integer("NumChildsRoot", &label("--nchildroot"), 1, max),
     ];
     for i in 0..MAX_CHILDREN {
         let n = format!("N{i}");
-        params.push(ParamDef {
-            name: n.clone(),
-            switch: format!("--n{i}"),
-            domain: Domain::Cat(strs(&["0", "1", "2", "3", ACTION_CODE, CONDITION_CODE])),
-            condition: vec![Atom::Greater("NumChildsRoot".into(), i as i64)],
-        });
-        params.push(ParamDef {
-            name: format!("NumChilds{i}"),
-            switch: format!("--nchild{i}"),
-            domain: Domain::Int(1, MAX_CHILDREN as i64),
-            condition: vec![Atom::In(n.clone(), strs(&CONTROL_CODES))],
-        });
+        params.push(
+            Parameter::categorical(
+                &n,
+                &label(&format!("--n{i}")),
+                &["0", "1", "2", "3", ACTION_CODE, CONDITION_CODE],
+            )
+            .condition(greater("NumChildsRoot", i)),
+        );
+        params.push(
+            Parameter::integer(
+                &format!("NumChilds{i}"),
+                &label(&format!("--nchild{i}")),
+                1,
+                max,
+            )
+            .condition(is_one_of(&n, &CONTROL_CODES)),
+        );
         leaf_params(&i.to_string(), &mut params);
         for j in 0..MAX_CHILDREN {
             let id = format!("{i}{j}");
-            params.push(ParamDef {
-                name: format!("N{id}"),
-                switch: format!("--n{id}"),
-                domain: Domain::Cat(strs(&[ACTION_CODE, CONDITION_CODE])),
-                condition: vec![
-                    Atom::In(n.clone(), strs(&CONTROL_CODES)),
-                    Atom::Greater(format!("NumChilds{i}"), j as i64),
-                ],
-            });
+            params.push(
+                Parameter::categorical(
+                    &format!("N{id}"),
+                    &label(&format!("--n{id}")),
+                    &[ACTION_CODE, CONDITION_CODE],
+                )
+                .condition(is_one_of(&n, &CONTROL_CODES).and(greater(&format!("NumChilds{i}"), j))),
+            );
             leaf_params(&id, &mut params);
         }
     }
-    Space { params }
+    // The space is a constant of the code: its validity is tested, not a user's input.
+    ParameterSpace::new(params, vec![]).expect("the Cedrata parameter space is valid")
 }
 
-/// The Cedrata parameter space (built once).
-pub fn space() -> &'static Space {
-    static SPACE: OnceLock<Space> = OnceLock::new();
+/// The Cedrata parameter space, in dependency order (a condition only names earlier
+/// parameters), built once. Switches are irace labels (`"--nroot "`: the switch and a
+/// space).
+pub fn space() -> &'static ParameterSpace {
+    static SPACE: OnceLock<ParameterSpace> = OnceLock::new();
     SPACE.get_or_init(build_space)
-}
-
-fn r_atom(a: &Atom) -> String {
-    match a {
-        Atom::Greater(p, k) => format!("{p} > {k}"),
-        Atom::In(p, vs) if vs.len() == 1 => format!("{p} == \"{}\"", vs[0]),
-        Atom::In(p, vs) => {
-            let list: Vec<String> = vs.iter().map(|v| format!("\"{v}\"")).collect();
-            format!("{p} %in% c({})", list.join(", "))
-        }
-    }
 }
 
 fn fmt_real(x: f64) -> String {
     format!("{x:?}")
 }
 
-impl Space {
-    /// The space as an irace parameter file (irace 3.5 syntax: `name "label" type (domain)
-    /// | condition`), with a header that says how to decode it.
-    pub fn to_irace_file(&self) -> String {
-        let mut out = String::new();
-        out.push_str(
-            "# Cedrata behavior trees as irace parameters (btc design --emit-parameters).\n\
-             # Every assignment decodes into a valid Cedrata tree:\n\
-             #   btc design --decode-parameters --nroot 3 --nchildroot 1 --n0 5 --a0 0 --rwm0 50 --p0 0\n\
-             # nmin/nmax are swapped when Min > Max, and leaves beyond the 4th action or 4th\n\
-             # condition (in text order) are dropped; see bt-eval's cedrata module.\n",
-        );
-        let w = self.params.iter().map(|p| p.name.len()).max().unwrap_or(0);
-        let sw = self
-            .params
-            .iter()
-            .map(|p| p.switch.len())
-            .max()
-            .unwrap_or(0)
-            + 3;
-        for p in &self.params {
-            let (ty, dom) = match &p.domain {
-                Domain::Cat(vs) => ("c", vs.join(", ")),
-                Domain::Int(a, b) => ("i", format!("{a}, {b}")),
-                Domain::Real(a, b) => ("r", format!("{}, {}", fmt_real(*a), fmt_real(*b))),
-            };
-            let label = format!("\"{} \"", p.switch);
-            let _ = write!(out, "{:w$} {:sw$} {ty} ({dom})", p.name, label);
-            if !p.condition.is_empty() {
-                let c: Vec<String> = p.condition.iter().map(r_atom).collect();
-                let _ = write!(out, " | {}", c.join(" & "));
-            }
-            out.push('\n');
-        }
-        out
-    }
+const FILE_HEADER: &str = "\
+# Cedrata behavior trees as irace parameters (btc design --emit-parameters).
+# Every assignment decodes into a valid Cedrata tree:
+#   btc design --decode-parameters --nroot 3 --nchildroot 1 --n0 5 --a0 0 --rwm0 50 --p0 0
+# nmin/nmax are swapped when Min > Max, and leaves beyond the 4th action or 4th
+# condition (in text order) are dropped; see the bt-cedrata crate.
+";
 
-    /// Whether `p`'s condition holds given the parameters set so far.
-    pub fn is_active(&self, p: &ParamDef, a: &Assignment) -> bool {
-        p.condition.iter().all(|atom| match atom {
-            Atom::Greater(name, k) => a
-                .get(name)
-                .and_then(|v| v.parse::<i64>().ok())
-                .is_some_and(|v| v > *k),
-            Atom::In(name, vs) => a.get(name).is_some_and(|v| vs.contains(v)),
+/// The space as an irace parameter file (irace 3.5 syntax: `name "label" type (domain)
+/// | condition`, one space between columns, names and labels padded to a column), with
+/// a header that says how to decode it. [`ParameterSpace::parse`] reads it back to
+/// [`space`].
+pub fn parameter_file() -> String {
+    let mut out = String::from(FILE_HEADER);
+    write_parameters(space(), &mut out);
+    out
+}
+
+/// Writes the parameter lines of `space` in the layout of [`parameter_file`].
+fn write_parameters(space: &ParameterSpace, out: &mut String) {
+    let params = space.params();
+    let labels: Vec<String> = params.iter().map(|p| format!("\"{}\"", p.switch)).collect();
+    let wn = params.iter().map(|p| p.name.len()).max().unwrap_or(0);
+    let wl = labels.iter().map(String::len).max().unwrap_or(0);
+    for (p, l) in params.iter().zip(&labels) {
+        let ty = p.domain.type_name();
+        let _ = write!(out, "{:wn$} {l:wl$} {ty} {}", p.name, p.domain);
+        if let Some(c) = &p.condition {
+            let _ = write!(out, " | {c}");
+        }
+        out.push('\n');
+    }
+}
+
+/// The values of an assignment as irace holds a configuration (one per parameter of
+/// [`space`], in its order, `Na` when the assignment leaves a parameter out).
+pub fn to_values(a: &Assignment) -> Result<Vec<irace::Value>, DecodeError> {
+    let s = space();
+    if let Some(name) = a.keys().find(|k| s.index_of(k).is_none()) {
+        return Err(DecodeError(format!("unknown parameter {name}")));
+    }
+    s.params()
+        .iter()
+        .enumerate()
+        .map(|(i, p)| match a.get(&p.name) {
+            Some(v) => s.parse_value(i, v).map_err(DecodeError),
+            None => Ok(irace::Value::Na),
         })
-    }
+        .collect()
+}
 
-    /// A uniformly random assignment (each active parameter uniform in its domain, reals
-    /// rounded to `digits` decimals as irace does), for tests and random search.
-    pub fn sample(&self, rng: &mut impl Rng, digits: u32) -> Assignment {
-        let mut a = Assignment::new();
-        let scale = 10f64.powi(digits as i32);
-        for p in &self.params {
-            if !self.is_active(p, &a) {
-                continue;
-            }
-            let v = match &p.domain {
-                Domain::Cat(vs) => vs[rng.random_range(0..vs.len())].clone(),
-                Domain::Int(lo, hi) => rng.random_range(*lo..=*hi).to_string(),
-                Domain::Real(lo, hi) => {
-                    let x = rng.random_range(*lo..=*hi);
-                    fmt_real(((x * scale).round() / scale).clamp(*lo, *hi))
-                }
-            };
-            a.insert(p.name.clone(), v);
+/// A uniformly random assignment (each active parameter uniform in its domain, reals
+/// rounded to `digits` decimals as irace does), for tests and benches.
+pub fn sample(rng: &mut impl Rng, digits: u32) -> Assignment {
+    let s = space();
+    let mut values = vec![irace::Value::Na; s.len()];
+    let mut a = Assignment::new();
+    let scale = 10f64.powi(digits as i32);
+    // File order is a dependency order: a condition only reads values drawn before it.
+    for (i, p) in s.params().iter().enumerate() {
+        if !s.condition_holds(i, &values) {
+            continue;
         }
-        a
+        let (value, text) = match p.domain {
+            Domain::Categorical(ref vs) | Domain::Ordinal(ref vs) => {
+                let k = rng.random_range(0..vs.len());
+                (irace::Value::Cat(k), vs[k].clone())
+            }
+            Domain::Integer { lower, upper, .. } => {
+                let x = rng.random_range(lower..=upper);
+                (irace::Value::Int(x), x.to_string())
+            }
+            Domain::Real { lower, upper, .. } => {
+                let x = rng.random_range(lower..=upper);
+                let x = ((x * scale).round() / scale).clamp(lower, upper);
+                (irace::Value::Real(x), fmt_real(x))
+            }
+        };
+        values[i] = value;
+        a.insert(p.name.clone(), text);
     }
+    a
+}
 
-    /// The command-line arguments (`--switch value …`, in file order) of an assignment, as
-    /// irace passes them to a target runner.
-    pub fn to_args(&self, a: &Assignment) -> Vec<String> {
-        let mut out = Vec::new();
-        for p in &self.params {
-            if let Some(v) = a.get(&p.name) {
-                out.push(p.switch.clone());
-                out.push(v.clone());
-            }
+/// The command-line arguments (`--switch value …`, in file order) of an assignment, as
+/// irace passes them to a target runner.
+pub fn to_args(a: &Assignment) -> Vec<String> {
+    let mut out = Vec::new();
+    for p in space().params() {
+        if let Some(v) = a.get(&p.name) {
+            out.push(p.switch.trim_end().to_string());
+            out.push(v.clone());
         }
-        out
     }
+    out
 }
 
 /// Reads one parameter by its irace name or by its switch.
@@ -619,6 +586,23 @@ pub fn decode(a: &Assignment) -> Result<Tree, DecodeError> {
     decode_from(&ByName(a))
 }
 
+/// Decodes a configuration irace sampled (its values in [`space`]'s order).
+pub fn decode_values(values: &[irace::Value]) -> Result<Tree, DecodeError> {
+    if values.len() != space().len() {
+        return Err(DecodeError(format!(
+            "{} values for the {} parameters of the Cedrata space",
+            values.len(),
+            space().len()
+        )));
+    }
+    let a: Assignment = space()
+        .assignment(values)
+        .into_iter()
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect();
+    decode(&a)
+}
+
 /// Decodes target-runner arguments (`--nroot 3 --nchildroot 1 --n0 5 …`, also
 /// `--switch=value`) into a Cedrata tree. Switches of inactive parameters are ignored.
 pub fn decode_args<S: AsRef<str>>(args: &[S]) -> Result<Tree, DecodeError> {
@@ -729,7 +713,7 @@ pub fn encode(tree: &Tree) -> Result<Assignment, EncodeError> {
 
 /// Encodes a tree as target-runner arguments.
 pub fn encode_args(tree: &Tree) -> Result<Vec<String>, EncodeError> {
-    encode(tree).map(|a| space().to_args(&a))
+    encode(tree).map(|a| to_args(&a))
 }
 
 /// A random Cedrata tree with parameters uniform in their domains, for tests and random
@@ -848,30 +832,47 @@ mod tests {
     fn names_are_unique_and_conditions_look_back() {
         let s = space();
         let mut seen = std::collections::HashSet::new();
-        for p in &s.params {
+        for p in s.params() {
             assert!(seen.insert(p.name.clone()), "duplicate {}", p.name);
-            for a in &p.condition {
-                let dep = match a {
-                    Atom::Greater(n, _) | Atom::In(n, _) => n,
-                };
+            for dep in p.condition.iter().flat_map(Expr::param_names) {
                 assert!(seen.contains(dep), "{} depends on later {dep}", p.name);
             }
         }
-        assert_eq!(s.params.len(), 2 + 3 * 2 + 12 * 16 + 9);
+        assert_eq!(s.len(), 2 + 3 * 2 + 12 * 16 + 9);
+        // File order is a sampling order: irace's hierarchy keeps it.
+        let mut order = s.hierarchy_order().to_vec();
+        order.sort_unstable();
+        assert_eq!(order, (0..s.len()).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_space_built_directly_is_the_parameter_file_read_back() {
+        let text = parameter_file();
+        let parsed = ParameterSpace::parse(&text).unwrap();
+        assert!(parsed == *space());
+        // Field by field too, so that a difference says where it is.
+        for (p, q) in parsed.params().iter().zip(space().params()) {
+            assert_eq!(p, q);
+        }
+        assert_eq!(parsed.levels(), space().levels());
+        assert_eq!(parsed.hierarchy_order(), space().hierarchy_order());
     }
 
     #[test]
     fn every_random_assignment_decodes_to_a_valid_tree() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let s = space();
         for _ in 0..20_000 {
-            let a = s.sample(&mut rng, 4);
+            let a = sample(&mut rng, 4);
             let t = decode(&a).unwrap_or_else(|e| panic!("{e}: {a:?}"));
             let back = valid(&t).unwrap();
             assert!(back.same(&t));
             // Through the command line too, as a target runner sees it.
-            let t2 = decode_args(&s.to_args(&a)).unwrap();
+            let t2 = decode_args(&to_args(&a)).unwrap();
             assert!(t2.same(&t));
+            // And as irace holds it: a valid configuration of the space.
+            let values = to_values(&a).unwrap();
+            space().validate(&values).unwrap();
+            assert!(decode_values(&values).unwrap().same(&t));
         }
     }
 
@@ -884,10 +885,12 @@ mod tests {
             let a = encode(&t).unwrap();
             // Every encoded parameter is active, and every active one is encoded.
             let s = space();
-            for p in &s.params {
-                let active = s.is_active(p, &a);
+            let values = to_values(&a).unwrap();
+            for (i, p) in s.params().iter().enumerate() {
+                let active = s.condition_holds(i, &values);
                 assert_eq!(active, a.contains_key(&p.name), "{} in {a:?}", p.name);
             }
+            s.validate(&values).unwrap();
             let back = decode(&a).unwrap();
             assert!(back.same(&t), "{}\n{}", print(&t), print(&back));
             let args = encode_args(&t).unwrap();
@@ -989,7 +992,7 @@ mod tests {
 
     #[test]
     fn parameter_file_lines() {
-        let f = space().to_irace_file();
+        let f = parameter_file();
         assert!(f.contains("NumChildsRoot"));
         let line = |name: &str| {
             f.lines()
