@@ -475,120 +475,17 @@ fn kill_hook(index: u64) {
 mod methods {
     use super::*;
 
-    /// irace over the Cedrata parameter space. irace minimises a cost: the cost of a job is
-    /// minus its objective. irace's budget counts experiments; each experiment is at most one
-    /// simulation (a cache hit costs none), so the simulations never exceed the budget.
+    /// Cedrata, irace over the Cedrata parameter space (`bt-cedrata`).
     pub fn irace<E: Evaluator>(
         session: &DesignSession<E>,
         iterations: Option<u32>,
     ) -> Result<Best, String> {
-        let space = bt_cedrata::space();
-        let settings = session.settings();
-        let mut scenario = irace::Scenario::new(settings.budget);
-        if let Some(n) = iterations {
-            scenario.nb_iterations = n;
-        }
-        let mut evaluator = IraceEvaluator { session };
-        let mut observer = IraceObserver {
-            session,
-            alive: 0,
-            error: None,
-        };
-        let result = irace::Irace::new(space, &scenario).run_observed(
-            settings.seed,
-            &mut evaluator,
-            &mut observer,
-        );
-        if let Some(e) = observer.error {
-            return Err(e);
-        }
-        let result = result.map_err(|e| match e {
-            irace::IraceError::InsufficientBudget { .. } if iterations.is_none() => {
-                format!("irace: {e}; give a larger --budget or fewer --iterations (e.g. --iterations 2)")
-            }
-            e => format!("irace: {e}"),
-        })?;
-        let best = result
-            .elites
-            .first()
-            .ok_or_else(|| "irace returned no elite".to_string())?;
-        let tree = bt_cedrata::decode_values(&best.configuration.values)
-            .map_err(|e| format!("internal error: the best configuration does not decode: {e}"))?;
+        let d = bt_cedrata::design(session, iterations, |entry| kill_hook(entry.index))?;
         Ok(Best {
-            tree,
-            mean: -best.mean_cost,
-            instances: best.instances as u64,
+            tree: d.tree,
+            mean: d.mean,
+            instances: d.instances,
         })
-    }
-
-    struct IraceEvaluator<'a, E> {
-        session: &'a DesignSession<E>,
-    }
-
-    impl<E: Evaluator> irace::Evaluator for IraceEvaluator<'_, E> {
-        fn evaluate(&mut self, jobs: &[irace::Job<'_>]) -> Result<Vec<f64>, irace::EvalError> {
-            let mut trees: Vec<Tree> = Vec::with_capacity(jobs.len());
-            for j in jobs {
-                let t = bt_cedrata::decode_values(&j.configuration.values).map_err(|e| {
-                    irace::EvalError(format!(
-                        "configuration {} does not decode: {e}",
-                        j.configuration.id
-                    ))
-                })?;
-                trees.push(t);
-            }
-            let eval_jobs: Vec<bt_eval::Job> = trees
-                .iter()
-                .zip(jobs)
-                .map(|(tree, j)| bt_eval::Job { tree, seed: j.seed })
-                .collect();
-            let objectives = self
-                .session
-                .evaluator()
-                .try_evaluate(&eval_jobs)
-                .map_err(|e| irace::EvalError(e.to_string()))?;
-            // A run that could not be made (-inf) becomes +inf: irace rejects it.
-            Ok(objectives.into_iter().map(|o| -o).collect())
-        }
-    }
-
-    struct IraceObserver<'a, E> {
-        session: &'a DesignSession<E>,
-        alive: usize,
-        error: Option<String>,
-    }
-
-    impl<E: Evaluator> irace::Observer for IraceObserver<'_, E> {
-        fn race_step(&mut self, p: &irace::Progress) {
-            self.alive = p.alive;
-            // The race's best mean so far is on few instances; show it for orientation.
-            self.session
-                .show_status(p.iteration as u64, p.alive as u64, Some(-p.best_mean));
-        }
-
-        fn iteration(&mut self, log: &irace::IterationLog) {
-            if self.error.is_some() {
-                return;
-            }
-            let elites = log
-                .elites
-                .iter()
-                .map(|e| {
-                    let a: bt_cedrata::Assignment = e.values.0.iter().cloned().collect();
-                    Elite {
-                        tree: bt_cedrata::decode(&a)
-                            .map(|t| bt_grammar::print_one_line(&t))
-                            .unwrap_or_else(|err| format!("<undecodable: {err}>")),
-                        mean: -e.mean_cost,
-                        instances: e.instances as u64,
-                    }
-                })
-                .collect();
-            match self.session.record_iteration(self.alive as u64, elites) {
-                Ok(entry) => kill_hook(entry.index),
-                Err(e) => self.error = Some(format!("cannot write the checkpoint: {e}")),
-            }
-        }
     }
 
     /// Cedrata-GE (`bt-ge`).
