@@ -237,14 +237,14 @@ pub fn calibration_table_over(n: u64) -> Verdict {
     );
     for (name, src, ma_m, ma_sd, st_m, st_sd) in TREES {
         let tree = bt_grammar::parse_and_check(src).expect("calibration tree must check");
-        let program = Program::new(&tree, Profile::automode());
+        let engine = Interpreter::new(Program::new(&tree, Profile::automode()));
         for (mission, am, asd) in [
             (MissionKind::MarkerAggregation, ma_m, ma_sd),
             (MissionKind::Stop, st_m, st_sd),
         ] {
             let mut cfg = RunConfig::new(mission, 1);
             cfg.profile = Profile::automode();
-            let v: Vec<f64> = run_batch(&program, &Interpreter, &cfg, &seeds)
+            let v: Vec<f64> = run_batch(&engine, &cfg, &seeds)
                 .into_iter()
                 .map(|r| r.expect("placement").objective)
                 .collect();

@@ -55,8 +55,8 @@ fn pruning_does_not_change_the_simulated_objective() {
         ..RunConfig::new(MissionKind::MarkerAggregation, 0)
     };
     let sim = ParEvaluator(move |t: &Tree, seed: u64| {
-        let p = Program::new(t, Profile::paper());
-        swarm_sim::run(&p, &Interpreter, &base.with_seed(seed)).map_or(f64::NAN, |r| r.objective)
+        let engine = Interpreter::new(Program::new(t, Profile::paper()));
+        swarm_sim::run(&engine, &base.with_seed(seed)).map_or(f64::NAN, |r| r.objective)
     });
     let mut differ = 0;
     for t in bt_eval::cedrata::random_trees(3, 60) {

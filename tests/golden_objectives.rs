@@ -73,25 +73,23 @@ fn objectives_are_bit_identical_to_the_golden_file() {
         .par_iter()
         .flat_map_iter(|(file, tree, mission, profile, noise)| {
             let program = Program::new(tree, *profile);
-            let jit = std::sync::Arc::new(
-                bt_compiler::jit::compile(&program).expect("the JIT compiles every example"),
-            );
-            // Bound to this program, so every tick runs the compiled code.
-            let jit = jit.bind(&program).expect("the JIT recognises its program");
+            let interpreter = Interpreter::new(program.clone());
+            // The JIT's engine owns the program it compiled: every tick runs compiled code.
+            let jit = bt_compiler::jit::compile(program).expect("the JIT compiles every example");
             SEEDS
                 .map(|seed| {
                     let mut cfg = RunConfig::new(*mission, seed);
                     cfg.profile = *profile;
                     cfg.noise = *noise;
                     let objective = |engine: &dyn TickEngine, cfg: &RunConfig| {
-                        run(&program, engine, cfg).expect("placement").objective
+                        run(engine, cfg).expect("placement").objective
                     };
-                    let plain = objective(&Interpreter, &cfg);
+                    let plain = objective(&interpreter, &cfg);
                     let jitted = objective(&jit, &cfg);
                     let masked = objective(
-                        &Interpreter,
+                        &interpreter,
                         &RunConfig {
-                            sensing: Sensing::of_program(&program),
+                            sensing: Sensing::of_program(interpreter.program()),
                             ..cfg
                         },
                     );

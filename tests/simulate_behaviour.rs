@@ -12,9 +12,9 @@ fn objectives(src: &str, mission: MissionKind) -> Vec<f64> {
 
 fn objectives_over(src: &str, mission: MissionKind, n: u64) -> Vec<f64> {
     let tree = bt_grammar::parse_and_check(src).expect("test tree must check");
-    let program = Program::new(&tree, Profile::paper());
+    let engine = Interpreter::new(Program::new(&tree, Profile::paper()));
     let seeds: Vec<u64> = (1..=n).collect();
-    run_batch(&program, &Interpreter, &RunConfig::new(mission, 1), &seeds)
+    run_batch(&engine, &RunConfig::new(mission, 1), &seeds)
         .into_iter()
         .map(|r| r.expect("placement").objective)
         .collect()

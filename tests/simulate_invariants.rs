@@ -33,7 +33,7 @@ fn no_overlap_and_no_escape_ever() {
     for (k, src) in TREES.iter().enumerate() {
         let tree = bt_grammar::parse_and_check(src).expect("tree");
         for profile in [Profile::paper(), Profile::automode()] {
-            let program = Program::new(&tree, profile);
+            let engine = Interpreter::new(Program::new(&tree, profile));
             for mission in [MissionKind::MarkerAggregation, MissionKind::Stop] {
                 for noise in [NoiseModel::design(), NoiseModel::pseudo_reality()] {
                     for seed in 0..3u64 {
@@ -42,7 +42,7 @@ fn no_overlap_and_no_escape_ever() {
                         cfg.noise = noise;
                         cfg.profile = profile;
                         cfg.ticks = 600;
-                        let mut c = TreeController::new(&program, &Interpreter, seed, cfg.robots);
+                        let mut c = TreeController::new(&engine, seed, cfg.robots);
                         let mut check = Check { ticks: 0 };
                         simulate(&cfg, &mut c, &mut check).expect("placement");
                         assert_eq!(check.ticks, 600);

@@ -43,7 +43,7 @@ fn the_mask_changes_no_objective() {
     let mut runs = 0usize;
     for (t, tree) in trees(60).iter().enumerate() {
         for profile in [Profile::paper(), Profile::automode()] {
-            let program = Program::new(tree, profile);
+            let engine = Interpreter::new(Program::new(tree, profile));
             let m = mask(tree, &profile);
             skipped[0] += usize::from(!m.proximity);
             skipped[1] += usize::from(!m.ground);
@@ -57,9 +57,9 @@ fn the_mask_changes_no_objective() {
                 } else {
                     NoiseModel::pseudo_reality()
                 };
-                let all = run_batch(&program, &Interpreter, &cfg, &seeds);
+                let all = run_batch(&engine, &cfg, &seeds);
                 cfg.sensing = m;
-                let masked = run_batch(&program, &Interpreter, &cfg, &seeds);
+                let masked = run_batch(&engine, &cfg, &seeds);
                 for (a, b) in all.iter().zip(&masked) {
                     let (a, b) = (a.as_ref().expect("run"), b.as_ref().expect("run"));
                     assert_eq!(
@@ -84,17 +84,17 @@ fn the_mask_changes_no_objective() {
 fn the_mask_changes_no_trace() {
     for (t, tree) in trees(10).iter().enumerate() {
         let profile = Profile::paper();
-        let program = Program::new(tree, profile);
+        let engine = Interpreter::new(Program::new(tree, profile));
         let mut cfg = RunConfig::new(MissionKind::Stop, t as u64 + 11);
         cfg.ticks = 400;
-        let (_, all) = run_traced(&program, &Interpreter, &cfg).expect("run");
+        let (_, all) = run_traced(&engine, &cfg).expect("run");
         cfg.sensing = mask(tree, &profile);
-        let (_, masked) = run_traced(&program, &Interpreter, &cfg).expect("run");
+        let (_, masked) = run_traced(&engine, &cfg).expect("run");
         assert!(all.rows == masked.rows, "tree {t}: traces differ");
         // Skipping everything is wrong for any tree that reads a sensor: the test can fail.
         if mask(tree, &profile) != Sensing::NONE && t == 0 {
             cfg.sensing = Sensing::NONE;
-            let (_, blind) = run_traced(&program, &Interpreter, &cfg).expect("run");
+            let (_, blind) = run_traced(&engine, &cfg).expect("run");
             assert!(all.rows != blind.rows, "a blind swarm behaves the same?");
         }
     }

@@ -2,7 +2,7 @@
 //!
 //! On 100 random valid trees (paper profile, fixed seed):
 //! 1. JIT compile time per tree (warm: the host ISA is built once per process);
-//! 2. control flow alone: `tick_root` per second, interpreter vs JIT, the robot's view
+//! 2. control flow alone: `tick` per second, interpreter vs JIT, the robot's view
 //!    frozen after one control step with stub sensors (grey floor, no obstacle, three
 //!    neighbours) — this is what the JIT compiles;
 //! 3. whole control steps per second with the same stub sensors (view update included);
@@ -12,12 +12,12 @@
 //! `BTC_BENCH_TREES` and `BTC_BENCH_TICKS` scale it down for a quick look.
 //!
 //! Wall time is noisy on a shared machine; instruction counts are not. For them run one
-//! engine under `valgrind --tool=callgrind` with `BTC_BENCH_ONLY=interp|jit` (tick_root
+//! engine under `valgrind --tool=callgrind` with `BTC_BENCH_ONLY=interp|jit` (`tick`
 //! only) or `sim-interp|sim-jit` (whole simulations), `BTC_BENCH_SET=cheap` for the
 //! cheap-leaf shapes, at two `BTC_BENCH_TICKS` values, and divide the difference.
 //! `BTC_BENCH_DUMP=DIR` writes the machine code of five trees for `objdump -b binary`.
 //!
-//! Figures (2026-12-14, 100 trees, paper profile, instructions per `tick_root`):
+//! Figures (2026-12-14, 100 trees, paper profile, instructions per tick of the root):
 //! | set | interpreter | JIT (generic leaf calls) | JIT (per-module ABI, inlined leaves) |
 //! |---|---|---|---|
 //! | cheap leaves (control flow) | 244 | 135 (1.8x) | 69 (3.6x) |
@@ -103,7 +103,7 @@ fn cheap_leaves(tree: &Tree, rng: &mut ChaCha8Rng) -> Tree {
     Tree::new(walk(&tree.root, rng))
 }
 
-/// Mean ns per call of (tick_root interpreter, tick_root jit, control_step interpreter,
+/// Mean ns per call of (tick interpreter, tick jit, control_step interpreter,
 /// control_step jit) over the trees, and the compile times in µs.
 struct Figures {
     tick: (f64, f64),
@@ -119,10 +119,11 @@ fn measure(
     verbose: bool,
 ) -> (Figures, Vec<jit::JitEngine>) {
     let programs: Vec<Program> = trees.iter().map(|t| Program::new(t, profile)).collect();
+    let interpreters: Vec<Interpreter> = programs.iter().cloned().map(Interpreter::new).collect();
     let mut compile_us = Vec::new();
     let mut code_bytes = Vec::new();
     let engines: Vec<jit::JitEngine> = programs
-        .iter()
+        .into_iter()
         .map(|p| {
             let t = Instant::now();
             let e = jit::compile(p).expect("compiles");
@@ -133,27 +134,27 @@ fn measure(
         .collect();
     let sensors = stub_sensors();
     let (mut tick_interp, mut tick_jit, mut step_interp, mut step_jit) = (0.0, 0.0, 0.0, 0.0);
-    for (idx, (p, e)) in programs.iter().zip(&engines).enumerate() {
-        let mut a = Robot::new(p, 0, 1);
+    for (idx, (i, e)) in interpreters.iter().zip(&engines).enumerate() {
+        let mut a = Robot::new(i.program(), 0, 1);
         let mut b = Robot::new(e.program(), 0, 1);
-        a.control_step(p, &Interpreter, &sensors);
-        b.control_step(e.program(), e, &sensors);
+        a.control_step(i, &sensors);
+        b.control_step(e, &sensors);
         // Alternate the engines over several rounds and keep each one's best round, so
         // that other processes on the machine do not decide the ratio.
         let (mut ti, mut tj) = (f64::INFINITY, f64::INFINITY);
         let (mut si, mut sj) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..ROUNDS {
             ti = ti.min(per_call(ticks / ROUNDS, || {
-                black_box(Interpreter.tick_root(p, &mut a));
+                black_box(i.tick(&mut a));
             }));
             tj = tj.min(per_call(ticks / ROUNDS, || {
-                black_box(e.tick_root(e.program(), &mut b));
+                black_box(e.tick(&mut b));
             }));
             si = si.min(per_call(ticks / 4 / ROUNDS, || {
-                black_box(a.control_step(p, &Interpreter, &sensors));
+                black_box(a.control_step(i, &sensors));
             }));
             sj = sj.min(per_call(ticks / 4 / ROUNDS, || {
-                black_box(b.control_step(e.program(), e, &sensors));
+                black_box(b.control_step(e, &sensors));
             }));
         }
         if verbose {
@@ -193,7 +194,7 @@ fn report(name: &str, f: &Figures) {
         mean(&f.code_bytes)
     );
     for (what, (i, j)) in [
-        ("tick_root (control flow)", f.tick),
+        ("tick (control flow)", f.tick),
         ("control_step (view update + tick)", f.step),
     ] {
         println!(
@@ -206,25 +207,22 @@ fn report(name: &str, f: &Figures) {
 }
 
 /// Instruction counting (`valgrind --tool=callgrind`, immune to other load on the
-/// machine): only `ticks` calls of `tick_root` per tree with one engine, after the same
-/// set-up (every tree compiled) for both (`interp`, `jit`, or `jit-equal`: the JIT given
-/// an equal copy of its program, which it compares every tick). Two runs with different `ticks` give the
-/// instructions per tick by difference.
+/// machine): only `ticks` calls of `tick` per tree with one engine (`interp` or `jit`),
+/// after the same set-up (every tree compiled) for both. Two runs with different `ticks`
+/// give the instructions per tick by difference.
 fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
     let sensors = stub_sensors();
     for t in trees {
         let p = Program::new(t, profile);
-        let e = jit::compile(&p).expect("compiles");
+        let i = Interpreter::new(p.clone());
+        let e = jit::compile(p).expect("compiles");
         let mut r = Robot::new(e.program(), 0, 1);
-        r.control_step(e.program(), &e, &sensors);
+        r.control_step(&e, &sensors);
         for _ in 0..ticks {
             if engine == "jit" {
-                black_box(e.tick_root(e.program(), &mut r));
-            } else if engine == "jit-equal" {
-                // An equal program at another address: compared on every tick.
-                black_box(e.tick_root(&p, &mut r));
+                black_box(e.tick(&mut r));
             } else {
-                black_box(Interpreter.tick_root(e.program(), &mut r));
+                black_box(i.tick(&mut r));
             }
         }
     }
@@ -235,14 +233,15 @@ fn only_ticks(trees: &[Tree], profile: Profile, ticks: usize, engine: &str) {
 fn only_sims(trees: &[Tree], profile: Profile, ticks: u32, engine: &str) {
     for (i, t) in trees.iter().take(5).enumerate() {
         let p = Program::new(t, profile);
-        let e = jit::compile(&p).expect("compiles");
+        let interpreter = Interpreter::new(p.clone());
+        let e = jit::compile(p).expect("compiles");
         let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, i as u64);
         cfg.profile = profile;
         cfg.ticks = ticks;
         let r = if engine == "jit" {
-            run(e.program(), &e, &cfg)
+            run(&e, &cfg)
         } else {
-            run(&p, &Interpreter, &cfg)
+            run(&interpreter, &cfg)
         };
         black_box(r.expect("runs"));
     }
@@ -288,20 +287,19 @@ fn main() {
     report("random trees, all modules", &all);
     let (cf, _) = measure(&cheap, profile, ticks, verbose);
     report("same shapes, cheap leaves", &cf);
-    let programs: Vec<&Program> = engines.iter().map(|e| e.program()).collect();
     let compile_us = all.compile_us;
 
     let sims = env("BTC_BENCH_SIMS", 10).min(n);
     let (mut wall_i, mut wall_j) = (Duration::ZERO, Duration::ZERO);
-    for (i, (p, e)) in programs.iter().zip(&engines).take(sims).enumerate() {
-        let p: &Program = p;
+    for (i, e) in engines.iter().take(sims).enumerate() {
+        let interpreter = Interpreter::new(e.program().clone());
         let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, i as u64);
         cfg.profile = profile;
         let t = Instant::now();
-        let a = run(p, &Interpreter, &cfg).expect("runs");
+        let a = run(&interpreter, &cfg).expect("runs");
         wall_i += t.elapsed();
         let t = Instant::now();
-        let b = run(e.program(), e, &cfg).expect("runs");
+        let b = run(e, &cfg).expect("runs");
         wall_j += t.elapsed();
         assert_eq!(a.objective.to_bits(), b.objective.to_bits());
     }

@@ -28,25 +28,26 @@
 //!   nothing; floors draw only when the floor matches, as the interpreter); exploration's
 //!   WALK tick without a possible obstacle is two stores. Everything else calls its
 //!   module's own entry point with the parameters as immediates and, for the modules with
-//!   state, the leaf's state pointer — no null, bounds or module checks, since the program
-//!   is bound at compile time and the engine sizes the robot before each tick.
+//!   state, the leaf's state pointer — no null, bounds or module checks, since the engine
+//!   owns the program it was compiled from and sizes the robot before each tick.
 //!
 //! Why this much: the compiled control flow is ~30 instructions per tick, so a generic
 //! leaf call (null checks, two bounds checks and a match on the module, ~24 instructions)
 //! was most of the JIT's cost; see `benches/jit.rs` for the figures.
 //!
-//! A [`JitEngine`] owns its compiled code and a copy of the [`Program`] it was compiled
-//! from; pass [`JitEngine::program`] to the simulator. Given any other program it checks
-//! that the program is the same (and otherwise falls back to the interpreter), so it can
-//! never run code compiled for a different tree. [`JitCache`] compiles each canonical tree
-//! once per profile for batch evaluation.
+//! A [`JitEngine`] is the engine: it owns its compiled code and the [`Program`] it was
+//! compiled from, and ticks a robot with that program ([`TickEngine::tick`]), so code
+//! compiled for one tree can never be run with another (there is no program to pass). A
+//! tree the JIT cannot compile is a [`JitError`] for the caller to report; nothing falls
+//! back to the interpreter behind its back. [`JitCache`] compiles each canonical tree once
+//! per profile for batch evaluation.
 
 use crate::analysis::module_returns;
 use bt_grammar::catalogue::ReturnSet;
 use bt_grammar::tree::{ControlKind, Tree};
 use bt_runtime::abi::{self, CompiledTick, STATUS_FAILURE, STATUS_RUNNING, STATUS_SUCCESS};
 use bt_runtime::modules::{BLACK_FLOOR_MAX, GREY_FLOOR_ABOVE, GREY_FLOOR_BELOW, WHITE_FLOOR_MIN};
-use bt_runtime::{Interpreter, Module, Op, Profile, Program, Robot, Status, TickEngine};
+use bt_runtime::{Module, Op, Profile, Program, Robot, Status, TickEngine};
 use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use cranelift_codegen::ir::{
     types, AbiParam, BlockArg, FuncRef, InstBuilder, JumpTableData, MemFlagsData, Signature,
@@ -85,7 +86,8 @@ impl fmt::Display for JitError {
 
 impl std::error::Error for JitError {}
 
-/// A tree compiled to native code: a [`TickEngine`] named `jit`.
+/// A tree compiled to native code, with the program it was compiled from: a
+/// [`TickEngine`] named `jit`.
 pub struct JitEngine {
     /// Owns the executable memory of `tick`; freed on drop.
     module: Option<JITModule>,
@@ -123,11 +125,6 @@ impl fmt::Debug for JitEngine {
 }
 
 impl JitEngine {
-    /// The program this code was compiled from: pass it to the simulator (the engine
-    /// recognises it by address, with no per-tick cost).
-    pub fn program(&self) -> &Program {
-        &self.program
-    }
     /// The Cranelift IR of the tick function, as compiled (before optimisation).
     pub fn clif(&self) -> &str {
         &self.clif
@@ -147,102 +144,25 @@ impl JitEngine {
     pub fn compile_time(&self) -> Duration {
         self.compile_time
     }
-    /// Whether `program` is the one compiled (same nodes, leaves, parameters, profile).
-    pub fn compiled_for(&self, program: &Program) -> bool {
-        std::ptr::eq(program, &self.program) || same_program(program, &self.program)
-    }
-}
-
-impl JitEngine {
-    /// Binds the engine to `program` after checking once that it is the program compiled
-    /// (`None` otherwise). The borrow keeps `program` alive and unchanged (a `Program` is
-    /// immutable), so the bound engine recognises it by address on every tick, at no cost,
-    /// whoever owns it.
-    pub fn bind<'p>(self: &Arc<Self>, program: &'p Program) -> Option<BoundJit<'p>> {
-        self.compiled_for(program).then(|| BoundJit {
-            engine: Arc::clone(self),
-            program,
-        })
-    }
-
-    /// Runs the compiled code; `program` must be equal to the compiled one.
-    #[inline]
-    fn run(&self, program: &Program, robot: &mut Robot) -> Status {
-        // SAFETY: `tick` was compiled from a program equal to `program`; `run_compiled`
-        // sizes the robot's memory slots and module states to `program` (two length
-        // comparisons when, as usual, `Robot::control_step` already did), so every slot and
-        // state the code addresses exists.
-        unsafe { abi::run_compiled(self.tick, program, robot) }
-    }
-}
-
-impl JitEngine {
-    /// A program at another address than ours: compare it (rare, kept out of line so the
-    /// usual tick is a pointer comparison and a call).
-    #[cold]
-    #[inline(never)]
-    fn tick_other(&self, program: &Program, robot: &mut Robot) -> Status {
-        if same_program(program, &self.program) {
-            self.run(program, robot)
-        } else {
-            Interpreter.tick_root(program, robot)
-        }
-    }
 }
 
 impl TickEngine for JitEngine {
+    /// The program this code was compiled from.
     #[inline]
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        if std::ptr::eq(program, &self.program) {
-            self.run(program, robot)
-        } else {
-            self.tick_other(program, robot)
-        }
+    fn program(&self) -> &Program {
+        &self.program
+    }
+    #[inline]
+    fn tick(&self, robot: &mut Robot) -> Status {
+        // SAFETY: `tick` was compiled from `self.program`, which is immutable and owned by
+        // the engine; `run_compiled` sizes the robot's memory slots and module states to it
+        // (two length comparisons when, as usual, `Robot::control_step` already did), so
+        // every slot and state the code addresses exists.
+        unsafe { abi::run_compiled(self.tick, &self.program, robot) }
     }
     fn name(&self) -> &'static str {
         "jit"
     }
-}
-
-/// A [`JitEngine`] bound to a borrowed program it was checked against
-/// ([`JitEngine::bind`]): ticks given that program (by address) run the compiled code with
-/// no per-tick check; any other program is handled as by [`JitEngine`] itself.
-#[derive(Clone)]
-pub struct BoundJit<'p> {
-    engine: Arc<JitEngine>,
-    program: &'p Program,
-}
-
-impl BoundJit<'_> {
-    pub fn engine(&self) -> &JitEngine {
-        &self.engine
-    }
-}
-
-impl TickEngine for BoundJit<'_> {
-    #[inline]
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        if std::ptr::eq(program, self.program) {
-            self.engine.run(program, robot)
-        } else {
-            self.engine.tick_root(program, robot)
-        }
-    }
-    fn name(&self) -> &'static str {
-        "jit"
-    }
-}
-
-/// Whether two programs run identically (the same flattened tree under the same profile).
-///
-/// Programs are only built by `Program::new`, which lays the nodes out in pre-order with
-/// each control node's child count: equal op lists (kinds, child counts, child-table
-/// offsets) therefore mean equal child tables, which are not compared.
-fn same_program(a: &Program, b: &Program) -> bool {
-    a.memory_slots() == b.memory_slots()
-        && a.ops() == b.ops()
-        && a.leaves() == b.leaves()
-        && a.profile() == b.profile()
 }
 
 /// The host ISA, built once per process (it is immutable and shared by every compile).
@@ -278,11 +198,12 @@ fn isa() -> Result<OwnedTargetIsa, JitError> {
 
 /// Compiles a checked tree for a profile (see [`compile`]).
 pub fn compile_tree(tree: &Tree, profile: Profile) -> Result<JitEngine, JitError> {
-    compile(&Program::new(tree, profile))
+    compile(Program::new(tree, profile))
 }
 
-/// Compiles a program into a native tick function.
-pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
+/// Compiles a program into a native tick function: the engine for that program, which it
+/// keeps.
+pub fn compile(program: Program) -> Result<JitEngine, JitError> {
     let isa = isa()?;
     // Timed from here: the host ISA is set up once per process, not per tree.
     let start = Instant::now();
@@ -346,7 +267,7 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
             .collect();
         let mut t = FunctionTranslator {
             b,
-            program,
+            program: &program,
             robot: params[0],
             program_ptr: params[1],
             memory: params[2],
@@ -392,7 +313,7 @@ pub fn compile(program: &Program) -> Result<JitEngine, JitError> {
     Ok(JitEngine {
         module: Some(module),
         tick,
-        program: program.clone(),
+        program,
         clif,
         code_size,
         compile_time: start.elapsed(),
@@ -914,8 +835,8 @@ impl JitCache {
         JitCache::default()
     }
 
-    /// The engine for `tree` under `profile`, compiled on first use. Run it with
-    /// [`JitEngine::program`].
+    /// The engine for `tree` under `profile`, compiled on first use (an `Arc<JitEngine>` is
+    /// itself a [`TickEngine`]).
     pub fn get(&self, tree: &Tree, profile: Profile) -> Result<Arc<JitEngine>, JitError> {
         let key = format!("{profile:?}\n{}", bt_grammar::print_one_line(tree));
         if let Some(e) = self.lock().get(&key) {
@@ -954,7 +875,7 @@ impl JitCache {
 mod tests {
     use super::*;
     use bt_runtime::testing::{random_sensors, random_tree};
-    use bt_runtime::RawSensors;
+    use bt_runtime::{Interpreter, RawSensors};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -963,15 +884,17 @@ mod tests {
         compile_tree(&tree, profile).expect("compiles")
     }
 
-    /// Runs both engines side by side and compares everything observable.
-    fn agree(program: &Program, jit: &JitEngine, seed: u64, ticks: usize) {
-        let mut a = Robot::new(program, 1, seed);
-        let mut b = Robot::new(program, 1, seed);
+    /// Runs the JIT and the interpreter of the JIT's program side by side and compares
+    /// everything observable.
+    fn agree(jit: &JitEngine, seed: u64, ticks: usize) {
+        let interpreter = Interpreter::new(jit.program().clone());
+        let mut a = Robot::new(jit.program(), 1, seed);
+        let mut b = Robot::new(jit.program(), 1, seed);
         let mut world = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
         for t in 0..ticks {
             let s = random_sensors(&mut world, 1);
-            let oa = a.control_step(program, &Interpreter, &s);
-            let ob = b.control_step(jit.program(), jit, &s);
+            let oa = a.control_step(&interpreter, &s);
+            let ob = b.control_step(jit, &s);
             assert_eq!(
                 (oa.left_cm_s.to_bits(), oa.right_cm_s.to_bits(), oa.signal),
                 (ob.left_cm_s.to_bits(), ob.right_cm_s.to_bits(), ob.signal),
@@ -1004,9 +927,8 @@ mod tests {
             Profile::paper(),
         );
         assert!(!e.clif().contains("call"), "{}", e.clif());
-        let p = e.program().clone();
-        let mut r = Robot::new(&p, 0, 1);
-        r.control_step(e.program(), &e, &RawSensors::default());
+        let mut r = Robot::new(e.program(), 0, 1);
+        r.control_step(&e, &RawSensors::default());
         assert_eq!(r.last_status(), Status::Success);
     }
 
@@ -1020,8 +942,7 @@ mod tests {
         ] {
             let e = engine(src, Profile::paper());
             assert!(!e.clif().contains("call"), "{src}\n{}", e.clif());
-            let p = e.program().clone();
-            agree(&p, &e, 5, 500);
+            agree(&e, 5, 500);
         }
         // exploration calls its entry point only off the WALK-without-obstacle path, and a
         // fixed probability strictly between 0 and 1 calls only the draw helper.
@@ -1031,8 +952,7 @@ mod tests {
         );
         let clif = e.clif();
         assert_eq!(clif.matches("call fn").count(), 2, "{clif}");
-        let p = e.program().clone();
-        agree(&p, &e, 6, 2000);
+        agree(&e, 6, 2000);
     }
 
     #[test]
@@ -1047,8 +967,7 @@ mod tests {
         for profile in [Profile::paper(), Profile::automode()] {
             for (i, src) in trees.iter().enumerate() {
                 let e = engine(src, profile);
-                let p = e.program().clone();
-                agree(&p, &e, i as u64, 2000);
+                agree(&e, i as u64, 2000);
             }
         }
     }
@@ -1059,53 +978,44 @@ mod tests {
         for t in 0..200u64 {
             let tree = random_tree(&mut gen);
             for profile in [Profile::paper(), Profile::automode()] {
-                let program = Program::new(&tree, profile);
-                let e = compile(&program).expect("compiles");
-                agree(&program, &e, t, 300);
+                let e = compile(Program::new(&tree, profile)).expect("compiles");
+                agree(&e, t, 300);
             }
         }
     }
 
+    /// The engine keeps the program it was compiled from: what it ticks is that program,
+    /// whichever robot it is given (a robot made for another program is resized, not run
+    /// with out-of-range slots).
     #[test]
-    fn another_program_falls_back_to_the_interpreter() {
-        let a = engine(
-            "sequence { fixed_probability(beta = 1.0) stop }",
-            Profile::paper(),
-        );
-        let other = Program::new(
-            &bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.0) stop }")
-                .expect("valid"),
-            Profile::paper(),
-        );
-        assert!(!a.compiled_for(&other));
-        let mut r = Robot::new(&other, 0, 1);
-        r.control_step(&other, &a, &RawSensors::default());
-        assert_eq!(r.last_status(), Status::Failure);
-        // An equal program (a clone) runs the compiled code.
-        assert!(a.compiled_for(&a.program().clone()));
-    }
-
-    #[test]
-    fn a_bound_engine_runs_the_callers_program() {
+    fn the_engine_ticks_its_own_program() {
         let tree = bt_grammar::parse_and_check(
             "sequence* { fixed_probability(beta = 0.5) exploration(tau = 4) }",
         )
         .expect("valid");
         let program = Program::new(&tree, Profile::paper());
-        let e = Arc::new(compile(&program).expect("compiles"));
-        let other = Program::new(&tree, Profile::automode());
-        assert!(e.bind(&other).is_none());
-        let bound = e.bind(&program).expect("same program");
-        assert_eq!(bound.name(), "jit");
-        let mut a = Robot::new(&program, 0, 3);
-        let mut b = Robot::new(&program, 0, 3);
+        let e = compile(program.clone()).expect("compiles");
+        assert_eq!(e.program(), &program);
+        assert_eq!(e.name(), "jit");
+        let other = Program::new(
+            &bt_grammar::parse_and_check("sequence { stop }").expect("valid"),
+            Profile::paper(),
+        );
+        let mut r = Robot::new(&other, 0, 3);
+        let mut reference = Robot::new(&program, 0, 3);
+        let interpreter = Interpreter::new(program);
         let mut world = ChaCha8Rng::seed_from_u64(3);
         for _ in 0..500 {
             let s = random_sensors(&mut world, 0);
-            let x = a.control_step(&program, &Interpreter, &s);
-            let y = b.control_step(&program, &bound, &s);
+            let x = reference.control_step(&interpreter, &s);
+            let y = r.control_step(&e, &s);
             assert_eq!(x, y);
         }
+        assert_eq!(r.memory_slots(), reference.memory_slots());
+        // Through `tick` alone (no `control_step` to size it first), too.
+        let mut bare = Robot::new(&other, 0, 3);
+        e.tick(&mut bare);
+        assert_eq!(bare.memory_slots().len(), 1);
     }
 
     #[test]

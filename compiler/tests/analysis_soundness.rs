@@ -21,17 +21,19 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 /// The interpreter's tick (bt_runtime::interpreter), recording `1 << status` per node.
 struct Tracing {
+    program: Program,
     seen: Vec<AtomicU8>,
 }
 
 impl Tracing {
-    fn new(program: &Program) -> Tracing {
+    fn new(program: Program) -> Tracing {
         Tracing {
             seen: (0..program.ops().len()).map(|_| AtomicU8::new(0)).collect(),
+            program,
         }
     }
 
-    fn tick(&self, program: &Program, robot: &mut Robot, index: u32) -> Status {
+    fn tick_node(&self, program: &Program, robot: &mut Robot, index: u32) -> Status {
         let s = match program.op(index) {
             Some(&Op::Action { leaf }) => robot.tick_action(program, leaf),
             Some(&Op::Condition { leaf }) => robot.tick_condition(program, leaf),
@@ -46,7 +48,7 @@ impl Tracing {
                 let start = memory_slot.map_or(0, |s| robot.memory(s) as usize);
                 let mut result = None;
                 for (i, &child) in program.children(index).iter().enumerate().skip(start) {
-                    let s = self.tick(program, robot, child);
+                    let s = self.tick_node(program, robot, child);
                     if s == Status::Running {
                         if let Some(slot) = memory_slot {
                             robot.set_memory(slot, i as u32);
@@ -83,8 +85,11 @@ impl Tracing {
 }
 
 impl TickEngine for Tracing {
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        self.tick(program, robot, Program::ROOT)
+    fn program(&self) -> &Program {
+        &self.program
+    }
+    fn tick(&self, robot: &mut Robot) -> Status {
+        self.tick_node(&self.program, robot, Program::ROOT)
     }
     fn name(&self) -> &'static str {
         "tracing"
@@ -101,9 +106,11 @@ fn check(tree: &Tree, profile: Profile, seed: u64, ticks: usize) -> (usize, usiz
     let text = bt_grammar::print_one_line(tree);
     let program = Program::new(tree, profile);
     let analysis = Analysis::new(tree, &profile);
-    let tracing = Tracing::new(&program);
+    let tracing = Tracing::new(program.clone());
     let pruned = prune(tree, &profile).unwrap_or_else(|e| panic!("{text}: {e}"));
     let pruned_program = Program::new(&pruned.tree, profile);
+    let interpreter = Interpreter::new(program.clone());
+    let pruned_interpreter = Interpreter::new(pruned_program.clone());
 
     let mut reference = Robot::new(&program, 2, seed);
     let mut traced = Robot::new(&program, 2, seed);
@@ -111,9 +118,9 @@ fn check(tree: &Tree, profile: Profile, seed: u64, ticks: usize) -> (usize, usiz
     let mut world = ChaCha8Rng::seed_from_u64(!seed);
     for t in 0..ticks {
         let s = random_sensors(&mut world, 2);
-        let a = reference.control_step(&program, &Interpreter, &s);
-        let b = traced.control_step(&program, &tracing, &s);
-        let c = small.control_step(&pruned_program, &Interpreter, &s);
+        let a = reference.control_step(&interpreter, &s);
+        let b = traced.control_step(&tracing, &s);
+        let c = small.control_step(&pruned_interpreter, &s);
         assert_eq!(actuator_bits(a), actuator_bits(b), "tracer differs: {text}");
         assert_eq!(
             actuator_bits(a),

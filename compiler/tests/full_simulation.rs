@@ -63,12 +63,13 @@ fn jit_and_interpreter_give_the_same_objectives() {
             Profile::automode()
         };
         let program = Program::new(&tree, profile);
-        let engine = jit::compile(&program).expect("compiles");
+        let interpreter = Interpreter::new(program.clone());
+        let engine = jit::compile(program).expect("compiles");
         let mut bad = Vec::new();
         for mission in MISSIONS {
             let cfg = config(mission, profile, i as u64);
-            let a = run(&program, &Interpreter, &cfg).expect("runs");
-            let b = run(engine.program(), &engine, &cfg).expect("runs");
+            let a = run(&interpreter, &cfg).expect("runs");
+            let b = run(&engine, &cfg).expect("runs");
             if a.objective.to_bits() != b.objective.to_bits() {
                 bad.push(format!(
                     "tree {i} {} ({}): interpreter {} jit {}\n  {}",
@@ -113,14 +114,14 @@ fn pruning_does_not_change_any_objective() {
     }
     let failures: Vec<String> = par_map(cases.len(), |i| {
         let (tree, pruned, profile) = &cases[i];
-        let original = Program::new(tree, *profile);
-        let small = Program::new(pruned, *profile);
+        let original = Interpreter::new(Program::new(tree, *profile));
+        let small = Interpreter::new(Program::new(pruned, *profile));
         let mut bad = Vec::new();
         for mission in MISSIONS {
             for seed in [i as u64, 1000 + i as u64] {
                 let cfg = config(mission, *profile, seed);
-                let a = run(&original, &Interpreter, &cfg).expect("runs");
-                let b = run(&small, &Interpreter, &cfg).expect("runs");
+                let a = run(&original, &cfg).expect("runs");
+                let b = run(&small, &cfg).expect("runs");
                 if a.objective.to_bits() != b.objective.to_bits() {
                     bad.push(format!(
                         "{} seed {seed} ({}): {} vs pruned {}\n  {}\n  {}",

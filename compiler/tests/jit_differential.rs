@@ -12,7 +12,7 @@
 
 use bt_compiler::jit;
 use bt_runtime::testing::random_sensors;
-use bt_runtime::{Interpreter, Profile, Program, Robot};
+use bt_runtime::{Interpreter, Profile, Program, Robot, TickEngine};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -25,7 +25,8 @@ fn env(name: &str, default: usize) -> usize {
 
 /// Drives one program through both engines; `Err` says where they first differ.
 fn differ(program: &Program, seed: u64, ticks: usize) -> Result<(), String> {
-    let engine = jit::compile(program).map_err(|e| e.to_string())?;
+    let interpreter = Interpreter::new(program.clone());
+    let engine = jit::compile(program.clone()).map_err(|e| e.to_string())?;
     let id = (seed % 20) as u16;
     let mut a = Robot::new(program, id, seed);
     let mut b = Robot::new(engine.program(), id, seed);
@@ -33,8 +34,8 @@ fn differ(program: &Program, seed: u64, ticks: usize) -> Result<(), String> {
     let leaves = program.leaves().len() as u32;
     for t in 0..ticks {
         let s = random_sensors(&mut world, id);
-        let oa = a.control_step(program, &Interpreter, &s);
-        let ob = b.control_step(engine.program(), &engine, &s);
+        let oa = a.control_step(&interpreter, &s);
+        let ob = b.control_step(&engine, &s);
         let bits =
             |o: bt_runtime::Actuators| (o.left_cm_s.to_bits(), o.right_cm_s.to_bits(), o.signal);
         if bits(oa) != bits(ob) {

@@ -23,12 +23,12 @@ fn main() {
     };
 
     // A simulation run.
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let base = RunConfig::new(MissionKind::MarkerAggregation, 0);
     let n_sim = 5;
     let t0 = Instant::now();
     for s in 0..n_sim {
-        black_box(swarm_sim::run(&program, &Interpreter, &base.with_seed(s)).ok());
+        black_box(swarm_sim::run(&engine, &base.with_seed(s)).ok());
     }
     let sim = t0.elapsed().as_secs_f64() / n_sim as f64;
 

@@ -85,9 +85,10 @@ fn main() {
     };
     let frames = frames(1);
     for profile in [Profile::paper(), Profile::automode()] {
-        let program = Program::new(&tree, profile);
+        let engine = Interpreter::new(Program::new(&tree, profile));
+        let program = engine.program();
         let mut robots: Vec<Robot> = (0..ROBOTS)
-            .map(|id| Robot::new(&program, id, 1000 + id as u64))
+            .map(|id| Robot::new(program, id, 1000 + id as u64))
             .collect();
         // BTC_BENCH_STEPS shortens the run (e.g. under valgrind for instruction counts).
         let steps = std::env::var("BTC_BENCH_STEPS")
@@ -99,7 +100,7 @@ fn main() {
         let only_control = std::env::var("BTC_BENCH_ONLY").is_ok_and(|v| v == "control");
         bench("control_step (view + tick)", steps, |i| {
             let r = &mut robots[i % ROBOTS as usize];
-            let a = r.control_step(&program, &Interpreter, &frames[i % FRAMES]);
+            let a = r.control_step(&engine, &frames[i % FRAMES]);
             black_box(a);
         });
         if only_control {
@@ -110,19 +111,15 @@ fn main() {
             let id = r.id();
             r.view_mut().update(id, &frames[i % FRAMES]);
         });
-        bench("tick_root only", steps, |i| {
+        bench("tick only", steps, |i| {
             let r = &mut robots[i % ROBOTS as usize];
-            black_box(Interpreter.tick_root(&program, r));
+            black_box(engine.tick(r));
         });
         // One MARKER AGGREGATION run's worth of control: 20 robots × 2500 ticks.
         let t = Instant::now();
         for tick in 0..2500 {
             for r in robots.iter_mut() {
-                black_box(r.control_step(
-                    &program,
-                    &Interpreter,
-                    &frames[(tick * 7 + r.id() as usize) % FRAMES],
-                ));
+                black_box(r.control_step(&engine, &frames[(tick * 7 + r.id() as usize) % FRAMES]));
             }
         }
         println!(

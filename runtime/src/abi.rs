@@ -564,10 +564,15 @@ mod tests {
         }
     }
 
-    struct Lowered;
+    /// The hand-lowered code as an engine: like the JIT's, it owns the program it was
+    /// "compiled" for and runs through [`run_compiled`].
+    struct Lowered(Program);
     impl TickEngine for Lowered {
-        fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-            unsafe { run_compiled(lowered_root, program, robot) }
+        fn program(&self) -> &Program {
+            &self.0
+        }
+        fn tick(&self, robot: &mut Robot) -> Status {
+            unsafe { run_compiled(lowered_root, &self.0, robot) }
         }
         fn name(&self) -> &'static str {
             "lowered"
@@ -589,11 +594,13 @@ mod tests {
                 let program = Program::new(&tree, profile);
                 let mut a = Robot::new(&program, 3, 77 + t as u64);
                 let mut b = Robot::new(&program, 3, 77 + t as u64);
+                let interpreter = Interpreter::new(program.clone());
+                let lowered = Lowered(program);
                 let mut world = ChaCha8Rng::seed_from_u64(t as u64);
                 for tick in 0..3000 {
                     let s = random_sensors(&mut world, 3);
-                    let oa = a.control_step(&program, &Interpreter, &s);
-                    let ob = b.control_step(&program, &Lowered, &s);
+                    let oa = a.control_step(&interpreter, &s);
+                    let ob = b.control_step(&lowered, &s);
                     assert_eq!(oa.left_cm_s.to_bits(), ob.left_cm_s.to_bits(), "{t} {tick}");
                     assert_eq!(
                         oa.right_cm_s.to_bits(),
@@ -617,7 +624,8 @@ mod tests {
             let tree = random_tree(&mut gen);
             for profile in [Profile::paper(), Profile::automode()] {
                 let program = Program::new(&tree, profile);
-                if let Err(d) = compare_engines(&Interpreter, &Lowered, &program, t, t, 400) {
+                let interpreter = Interpreter::new(program.clone());
+                if let Err(d) = compare_engines(&interpreter, &Lowered(program), t, t, 400) {
                     panic!(
                         "{} ({}): {d}",
                         bt_grammar::print_one_line(&tree),
@@ -631,31 +639,45 @@ mod tests {
     /// The harness itself must catch an engine that skips a draw.
     #[test]
     fn compare_engines_catches_a_skipped_draw() {
-        struct Sloppy;
+        struct Sloppy(Program);
         impl TickEngine for Sloppy {
-            fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
+            fn program(&self) -> &Program {
+                &self.0
+            }
+            fn tick(&self, robot: &mut Robot) -> Status {
                 // Evaluates the condition without its Bernoulli draw.
-                let _ = (program, robot);
+                let _ = robot;
                 Status::Failure
             }
             fn name(&self) -> &'static str {
                 "sloppy"
             }
         }
-        let tree = bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.0) }")
-            .expect("valid");
-        let program = Program::new(&tree, Profile::paper());
+        let engines = |src: &str| {
+            let tree = bt_grammar::parse_and_check(src).expect("valid");
+            let program = Program::new(&tree, Profile::paper());
+            (Interpreter::new(program.clone()), Sloppy(program))
+        };
         // beta = 0 never draws: indistinguishable.
-        assert_eq!(
-            compare_engines(&Interpreter, &Sloppy, &program, 1, 1, 50),
-            Ok(())
-        );
-        let tree = bt_grammar::parse_and_check("sequence { fixed_probability(beta = 0.000001) }")
-            .expect("valid");
-        let program = Program::new(&tree, Profile::paper());
-        let d = compare_engines(&Interpreter, &Sloppy, &program, 1, 1, 50).expect_err("diverges");
+        let (reference, sloppy) = engines("sequence { fixed_probability(beta = 0.0) }");
+        assert_eq!(compare_engines(&reference, &sloppy, 1, 1, 50), Ok(()));
+        let (reference, sloppy) = engines("sequence { fixed_probability(beta = 0.000001) }");
+        let d = compare_engines(&reference, &sloppy, 1, 1, 50).expect_err("diverges");
         assert_eq!(d.tick, 0);
         assert!(d.what.contains("RNG"), "{d}");
+    }
+
+    /// Engines built for different programs are not compared.
+    #[test]
+    fn compare_engines_refuses_engines_of_different_programs() {
+        let program = |src: &str| {
+            let tree = bt_grammar::parse_and_check(src).expect("valid");
+            Program::new(&tree, Profile::paper())
+        };
+        let a = Interpreter::new(program("sequence { stop }"));
+        let b = Lowered(program("sequence { exploration(tau = 2) }"));
+        let d = compare_engines(&a, &b, 1, 1, 50).expect_err("different programs");
+        assert!(d.what.contains("different programs"), "{d}");
     }
 
     #[test]

@@ -16,16 +16,30 @@ use crate::program::{Op, Program};
 use crate::robot::{Robot, Status, TickEngine};
 use bt_grammar::ControlKind;
 
-/// The reference engine.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Interpreter;
+/// The reference engine: walks its [`Program`] node by node.
+#[derive(Clone, Debug)]
+pub struct Interpreter {
+    program: Program,
+}
+
+impl Interpreter {
+    /// The interpreter of `program`.
+    pub fn new(program: Program) -> Interpreter {
+        Interpreter { program }
+    }
+}
 
 impl TickEngine for Interpreter {
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-        tick(program, robot, Program::ROOT)
+    #[inline]
+    fn program(&self) -> &Program {
+        &self.program
+    }
+    #[inline]
+    fn tick(&self, robot: &mut Robot) -> Status {
+        tick(&self.program, robot, Program::ROOT)
     }
     fn name(&self) -> &'static str {
-        "interpreter"
+        "interp"
     }
 }
 
@@ -97,19 +111,19 @@ mod tests {
     use crate::{Profile, RabPacket, RawSensors};
 
     struct Rig {
-        program: Program,
+        engine: Interpreter,
         robot: Robot,
     }
 
     impl Rig {
         fn new(src: &str, profile: Profile) -> Rig {
             let tree = bt_grammar::parse_and_check(src).expect("test tree is valid");
-            let program = Program::new(&tree, profile);
-            let robot = Robot::new(&program, 0, 5);
-            Rig { program, robot }
+            let engine = Interpreter::new(Program::new(&tree, profile));
+            let robot = Robot::new(engine.program(), 0, 5);
+            Rig { engine, robot }
         }
         fn step(&mut self, s: &RawSensors) -> Status {
-            self.robot.control_step(&self.program, &Interpreter, s);
+            self.robot.control_step(&self.engine, s);
             self.robot.last_status()
         }
         fn draws(&mut self) -> u128 {

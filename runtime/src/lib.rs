@@ -2,11 +2,13 @@
 //! with their per-robot state, the tree-walking interpreter (the semantic reference) and the
 //! ABI that JIT-compiled trees call.
 //!
-//! A [`Program`] is a checked tree flattened once and shared by the whole swarm; a
-//! [`Robot`] holds everything that changes (view, module state, memory slots, RNG);
-//! [`Robot::control_step`] runs one 100 ms control step through a [`TickEngine`]:
-//! update the view from the raw readings, zero wheels and signal, tick the root once, zero
-//! the wheels if the root returned success or failure, return the actuators.
+//! A [`Program`] is a checked tree flattened once; a [`TickEngine`] is built for one
+//! program and owns it (the [`Interpreter`], or the JIT's compiled code), and is shared by
+//! the whole swarm; a [`Robot`] holds everything that changes (view, module state, memory
+//! slots, RNG); [`Robot::control_step`] runs one 100 ms control step through an engine:
+//! update the view from the raw readings, zero wheels and signal, tick the root of the
+//! engine's program once, zero the wheels if the root returned success or failure, return
+//! the actuators.
 //!
 //! Code map:
 //! - [`io`]: the contract with the simulator ([`RawSensors`] in, [`Actuators`] out).

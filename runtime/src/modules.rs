@@ -359,11 +359,11 @@ mod tests {
 
     // ---- Every module through a robot, on constructed readings. ----
 
-    use crate::{Actuators, Interpreter, Program, RabPacket, RawSensors, Robot};
+    use crate::{Actuators, Interpreter, Program, RabPacket, RawSensors, Robot, TickEngine};
 
     /// A robot running `sequence { <leaf> }`, so the root returns the leaf's status.
     struct Rig {
-        program: Program,
+        engine: Interpreter,
         robot: Robot,
     }
 
@@ -373,12 +373,12 @@ mod tests {
         }
         fn tree(src: &str, profile: Profile) -> Rig {
             let tree = bt_grammar::parse_and_check(src).expect("test tree is valid");
-            let program = Program::new(&tree, profile);
-            let robot = Robot::new(&program, 0, 42);
-            Rig { program, robot }
+            let engine = Interpreter::new(Program::new(&tree, profile));
+            let robot = Robot::new(engine.program(), 0, 42);
+            Rig { engine, robot }
         }
         fn step(&mut self, s: &RawSensors) -> (Status, Actuators) {
-            let a = self.robot.control_step(&self.program, &Interpreter, s);
+            let a = self.robot.control_step(&self.engine, s);
             (self.robot.last_status(), a)
         }
         fn draws(&mut self) -> u128 {
@@ -657,11 +657,11 @@ mod tests {
             vec![bt_grammar::Node::leaf(leaf)],
         ));
         for (profile, fails_at) in [(Profile::paper(), Some(257)), (Profile::automode(), None)] {
-            let program = Program::new(&tree, profile);
-            let mut robot = Robot::new(&program, 0, 1);
+            let engine = Interpreter::new(Program::new(&tree, profile));
+            let mut robot = Robot::new(engine.program(), 0, 1);
             let mut failed = None;
             for t in 1..=600 {
-                robot.control_step(&program, &Interpreter, &grey());
+                robot.control_step(&engine, &grey());
                 if robot.last_status() == Status::Failure && failed.is_none() {
                     failed = Some(t);
                 }

@@ -199,8 +199,9 @@ pub struct LeafProgram {
     pub node: u32,
 }
 
-/// A checked tree prepared for execution (see the module documentation).
-#[derive(Clone, Debug)]
+/// A checked tree prepared for execution (see the module documentation). Two programs are
+/// equal when they run identically: the same flattened tree under the same profile.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Program {
     ops: Vec<Op>,
     children: Vec<u32>,

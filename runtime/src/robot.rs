@@ -39,17 +39,59 @@ impl Status {
     }
 }
 
-/// A way of ticking the root of a [`Program`] for one robot: the tree-walking
-/// [`crate::Interpreter`] (the reference) or compiled code.
+/// A way of ticking one [`Program`] for a robot: the tree-walking [`crate::Interpreter`]
+/// (the reference) or compiled code.
+///
+/// An engine is built for one program and owns it: compiled code is only valid for the
+/// tree it was compiled from, so pairing a program with an engine at every call (as a
+/// `tick(program, robot)` would) invites running code made for another tree. The program
+/// comes from the engine ([`TickEngine::program`]) wherever one is needed (sizing a
+/// [`Robot`], the simulator's sensing mask), so the two cannot disagree.
 ///
 /// Architecture invariant: every engine gives the same statuses, the same wheels and
 /// signals and consumes the robot's RNG with the same draws in the same order (the rule
 /// of [`crate::modules`]), so a run is bit-identical whatever the engine.
-pub trait TickEngine: Sync {
-    /// Ticks the root once and returns its status. Writes wheels and signal into `robot`.
-    fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status;
-    /// A short name for logs and JSON output (`interpreter`, `jit`).
+pub trait TickEngine: Send + Sync {
+    /// The program this engine ticks.
+    fn program(&self) -> &Program;
+    /// Ticks the root of [`TickEngine::program`] once for `robot` and returns its status;
+    /// writes wheels and signal into `robot`. Call it through [`Robot::control_step`],
+    /// which first sizes the robot to the program; an engine must stay memory-safe even
+    /// without that (the JIT resizes the robot itself, the interpreter's accesses are
+    /// checked).
+    fn tick(&self, robot: &mut Robot) -> Status;
+    /// A short name for logs and JSON output: the `--engine` value (`interp`, `jit`).
     fn name(&self) -> &'static str;
+}
+
+/// A boxed engine (the CLI picks one by name) is an engine.
+impl<E: TickEngine + ?Sized> TickEngine for Box<E> {
+    #[inline]
+    fn program(&self) -> &Program {
+        (**self).program()
+    }
+    #[inline]
+    fn tick(&self, robot: &mut Robot) -> Status {
+        (**self).tick(robot)
+    }
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+}
+
+/// A shared engine (one compilation used by several runs) is an engine.
+impl<E: TickEngine + ?Sized> TickEngine for std::sync::Arc<E> {
+    #[inline]
+    fn program(&self) -> &Program {
+        (**self).program()
+    }
+    #[inline]
+    fn tick(&self, robot: &mut Robot) -> Status {
+        (**self).tick(robot)
+    }
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
 }
 
 /// All mutable per-robot state: the view (DAO), the module state of every leaf, the
@@ -82,18 +124,18 @@ impl Robot {
     }
 
     /// One control step: update the view from the raw readings, zero wheels and signal,
-    /// tick the root once via `engine`, zero the wheels if the root returned success or
-    /// failure, and return the actuators (the signal is the one set during this tick).
+    /// tick the root of the engine's program once, zero the wheels if the root returned
+    /// success or failure, and return the actuators (the signal is the one set during this
+    /// tick).
     pub fn control_step<E: TickEngine + ?Sized>(
         &mut self,
-        program: &Program,
         engine: &E,
         sensors: &RawSensors,
     ) -> Actuators {
-        self.fit(program);
+        self.fit(engine.program());
         self.view.update(self.id, sensors);
         self.out = Output::default();
-        let status = engine.tick_root(program, self);
+        let status = engine.tick(self);
         self.last_status = status;
         if status != Status::Running {
             self.out.left = 0.0;
@@ -203,11 +245,14 @@ mod tests {
 
     /// An engine that runs the exploration leaf 0 (which sets the wheels to full speed) and
     /// then reports a fixed root status, to test the control step's zeroing.
-    struct Fixed(Status);
+    struct Fixed(Program, Status);
     impl TickEngine for Fixed {
-        fn tick_root(&self, program: &Program, robot: &mut Robot) -> Status {
-            robot.tick_action(program, 0);
-            self.0
+        fn program(&self) -> &Program {
+            &self.0
+        }
+        fn tick(&self, robot: &mut Robot) -> Status {
+            robot.tick_action(&self.0, 0);
+            self.1
         }
         fn name(&self) -> &'static str {
             "fixed"
@@ -219,14 +264,19 @@ mod tests {
         Program::new(&tree, profile)
     }
 
+    fn interpreter(src: &str, profile: Profile) -> Interpreter {
+        Interpreter::new(program(src, profile))
+    }
+
     #[test]
     fn root_success_or_failure_zeroes_the_wheels() {
         let p = program("sequence { exploration(tau = 5) }", Profile::paper());
         let mut r = Robot::new(&p, 0, 1);
-        let run = r.control_step(&p, &Fixed(Status::Running), &RawSensors::default());
+        let running = Fixed(p.clone(), Status::Running);
+        let run = r.control_step(&running, &RawSensors::default());
         assert_eq!((run.left_cm_s, run.right_cm_s), (16.0, 16.0));
         for s in [Status::Success, Status::Failure] {
-            let a = r.control_step(&p, &Fixed(s), &RawSensors::default());
+            let a = r.control_step(&Fixed(p.clone(), s), &RawSensors::default());
             assert_eq!((a.left_cm_s, a.right_cm_s), (0.0, 0.0), "{s:?}");
             assert_eq!(r.last_status(), s);
         }
@@ -234,9 +284,9 @@ mod tests {
 
     #[test]
     fn root_success_keeps_the_signal() {
-        let p = program("sequence { emit_signal(s = 5) }", Profile::paper());
-        let mut r = Robot::new(&p, 0, 1);
-        let a = r.control_step(&p, &Interpreter, &RawSensors::default());
+        let e = interpreter("sequence { emit_signal(s = 5) }", Profile::paper());
+        let mut r = Robot::new(e.program(), 0, 1);
+        let a = r.control_step(&e, &RawSensors::default());
         assert_eq!(r.last_status(), Status::Success);
         assert_eq!(a.signal, 5);
         assert_eq!(r.output().signal, 0, "reset after the step");
@@ -245,26 +295,26 @@ mod tests {
     #[test]
     fn wheel_speed_follows_the_profile() {
         for (profile, v) in [(Profile::paper(), 16.0), (Profile::automode(), 12.0)] {
-            let p = program("sequence { exploration(tau = 5) }", profile);
-            let mut r = Robot::new(&p, 0, 1);
-            let a = r.control_step(&p, &Interpreter, &RawSensors::default());
+            let e = interpreter("sequence { exploration(tau = 5) }", profile);
+            let mut r = Robot::new(e.program(), 0, 1);
+            let a = r.control_step(&e, &RawSensors::default());
             assert_eq!((a.left_cm_s, a.right_cm_s), (v, v));
         }
     }
 
     #[test]
     fn same_seed_same_bits_different_seed_different_draws() {
-        let p = program(
+        let e = interpreter(
             "selector { fixed_probability(beta = 0.5) exploration(tau = 20) }",
             Profile::paper(),
         );
         let run = |seed: u64| -> Vec<(u64, u64)> {
-            let mut r = Robot::new(&p, 0, seed);
+            let mut r = Robot::new(e.program(), 0, seed);
             let mut s = RawSensors::default();
             (0..200)
                 .map(|t| {
                     s.proximity[0] = if t % 7 == 0 { 1.0 } else { 0.0 };
-                    let a = r.control_step(&p, &Interpreter, &s);
+                    let a = r.control_step(&e, &s);
                     (a.left_cm_s.to_bits(), a.right_cm_s.to_bits())
                 })
                 .collect()
@@ -276,13 +326,13 @@ mod tests {
     #[test]
     fn a_robot_driven_with_another_program_does_not_panic() {
         let small = program("sequence { stop }", Profile::paper());
-        let big = program(
+        let big = interpreter(
             "sequence* { selector* { fixed_probability(beta = 0.5) stop } exploration(tau = 3) }",
             Profile::paper(),
         );
         let mut r = Robot::new(&small, 0, 1);
         for _ in 0..10 {
-            r.control_step(&big, &Interpreter, &RawSensors::default());
+            r.control_step(&big, &RawSensors::default());
         }
         assert_eq!(r.memory_slots().len(), 2);
     }
@@ -319,8 +369,8 @@ mod tests {
             } else {
                 Profile::automode()
             };
-            let p = Program::new(&tree, profile);
-            let mut r = Robot::new(&p, 3, t);
+            let e = Interpreter::new(Program::new(&tree, profile));
+            let mut r = Robot::new(e.program(), 3, t);
             for _ in 0..50 {
                 let garbage = rng.random_bool(0.5);
                 let value = |rng: &mut ChaCha8Rng| {
@@ -345,7 +395,7 @@ mod tests {
                         signal: rng.random_range(0..=255),
                     });
                 }
-                let a = r.control_step(&p, &Interpreter, &s);
+                let a = r.control_step(&e, &s);
                 if !garbage {
                     assert!(a.left_cm_s.is_finite() && a.right_cm_s.is_finite());
                     let v = profile.max_wheel_speed_cm_s;

@@ -3,7 +3,7 @@
 //! [`compare_engines`], which runs two engines side by side and reports the first
 //! difference in status, actuators, memory slots or random draws.
 
-use crate::{Program, RabPacket, RawSensors, Robot, TickEngine};
+use crate::{RabPacket, RawSensors, Robot, TickEngine};
 use bt_grammar::{ControlKind, Tree};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -99,26 +99,33 @@ impl std::fmt::Display for Divergence {
     }
 }
 
-/// Runs `program` for `ticks` control steps on two robots with the same seed, one per
-/// engine, on the same random readings (from `world_seed`), and compares after every step
-/// the root status, the wheel bits, the signal, the memory slots and the RNG position.
-/// `Ok` means the candidate engine is indistinguishable from the reference on this run.
+/// Runs the engines' program for `ticks` control steps on two robots with the same seed,
+/// one per engine, on the same random readings (from `world_seed`), and compares after
+/// every step the root status, the wheel bits, the signal, the memory slots and the RNG
+/// position. `Ok` means the candidate engine is indistinguishable from the reference on
+/// this run; engines built for different programs diverge at tick 0.
 pub fn compare_engines(
     reference: &dyn TickEngine,
     candidate: &dyn TickEngine,
-    program: &Program,
     robot_seed: u64,
     world_seed: u64,
     ticks: usize,
 ) -> Result<(), Divergence> {
     use rand::SeedableRng;
+    let program = reference.program();
+    if program != candidate.program() {
+        return Err(Divergence {
+            tick: 0,
+            what: "the engines were built for different programs".to_string(),
+        });
+    }
     let mut a = Robot::new(program, 0, robot_seed);
     let mut b = Robot::new(program, 0, robot_seed);
     let mut world = ChaCha8Rng::seed_from_u64(world_seed);
     for tick in 0..ticks {
         let s = random_sensors(&mut world, 0);
-        let oa = a.control_step(program, reference, &s);
-        let ob = b.control_step(program, candidate, &s);
+        let oa = a.control_step(reference, &s);
+        let ob = b.control_step(candidate, &s);
         let diverged = |what: String| Err(Divergence { tick, what });
         if a.last_status() != b.last_status() {
             return diverged(format!(

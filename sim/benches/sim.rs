@@ -4,7 +4,7 @@
 //! robots in arenas scaled by √(n/20), so the robots per m² stay those of the paper).
 
 use bt_eval::cpu_time::{load_average, thread_cpu};
-use bt_runtime::{Interpreter, Profile, Program};
+use bt_runtime::{Interpreter, Profile, Program, TickEngine};
 use std::time::{Duration, Instant};
 use swarm_sim::{run, run_batch, simulate_timed, MissionKind, RunConfig, Sensing, TreeController};
 
@@ -19,12 +19,12 @@ const SILENT: &str = "selector { sequence { black_floor(beta = 1.0) stop } explo
 /// Mean CPU time (or wall time where schedstat is missing) of one run over seeds 1..=9:
 /// the total over the 9 runs, since schedstat advances in scheduler ticks (4 ms here),
 /// too coarse for a single run.
-fn one_run(program: &Program, cfg: &RunConfig) -> Duration {
-    let _ = run(program, &Interpreter, cfg);
+fn one_run(engine: &Interpreter, cfg: &RunConfig) -> Duration {
+    let _ = run(engine, cfg);
     let c0 = thread_cpu();
     let t = Instant::now();
     for s in 1..=9 {
-        std::hint::black_box(run(program, &Interpreter, &cfg.with_seed(s)).expect("run"));
+        std::hint::black_box(run(engine, &cfg.with_seed(s)).expect("run"));
     }
     match (c0, thread_cpu()) {
         (Some(a), Some(b)) => (b - a) / 9,
@@ -39,17 +39,17 @@ fn median(mut v: Vec<Duration>) -> Duration {
 
 fn main() {
     let tree = bt_grammar::parse_and_check(TREE).expect("reference tree");
-    let program = Program::new(&tree, Profile::paper());
+    let engine = Interpreter::new(Program::new(&tree, Profile::paper()));
     let cfg = RunConfig::new(MissionKind::MarkerAggregation, 1);
 
     // One run, single-threaded: wall time, median of 15; CPU time, mean of the 15 (the
     // total over the runs: schedstat advances in scheduler ticks, too coarse for one run).
-    let _ = run(&program, &Interpreter, &cfg);
+    let _ = run(&engine, &cfg);
     let c0 = thread_cpu();
     let times: Vec<Duration> = (1..=15)
         .map(|s| {
             let t = Instant::now();
-            let r = run(&program, &Interpreter, &cfg.with_seed(s)).expect("run");
+            let r = run(&engine, &cfg.with_seed(s)).expect("run");
             std::hint::black_box(r);
             t.elapsed()
         })
@@ -82,7 +82,7 @@ fn main() {
     // Phase shares.
     let mut acc = swarm_sim::PhaseTimes::default();
     for s in 1..=5 {
-        let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
+        let mut c = TreeController::new(&engine, s, cfg.robots);
         let (_, t) = simulate_timed(&cfg.with_seed(s), &mut c).expect("run");
         acc.sense += t.sense;
         acc.control += t.control;
@@ -102,7 +102,7 @@ fn main() {
     let threads = rayon::current_num_threads();
     let seeds: Vec<u64> = (1..=(8 * threads as u64)).collect();
     let t = Instant::now();
-    let r = run_batch(&program, &Interpreter, &cfg, &seeds);
+    let r = run_batch(&engine, &cfg, &seeds);
     let el = t.elapsed().as_secs_f64();
     assert!(r.iter().all(|r| r.is_ok()));
     println!(
@@ -112,15 +112,15 @@ fn main() {
 
     // Sensing proportional to need: a tree without communication, every sensor computed
     // and only those its modules read.
-    let silent = Program::new(
+    let silent = Interpreter::new(Program::new(
         &bt_grammar::parse_and_check(SILENT).expect("silent tree"),
         Profile::paper(),
-    );
+    ));
     let all = one_run(&silent, &cfg);
     let masked = one_run(
         &silent,
         &RunConfig {
-            sensing: Sensing::of_program(&silent),
+            sensing: Sensing::of_program(silent.program()),
             ..cfg
         },
     );
@@ -147,7 +147,7 @@ fn main() {
         let c0 = thread_cpu();
         let t = Instant::now();
         for seed in 1..=seeds {
-            let mut ctl = TreeController::new(&program, &Interpreter, seed, n);
+            let mut ctl = TreeController::new(&engine, seed, n);
             let (_, p) = simulate_timed(&c.with_seed(seed), &mut ctl)
                 .expect("placement at constant density");
             ph.sense += p.sense;

@@ -137,13 +137,13 @@ fn main() {
         return;
     };
     let profile = Profile::automode();
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let mut scores = Vec::new();
     let mut s = Stats::default();
     for seed in first..first + runs {
         let mut cfg = RunConfig::new(MissionKind::MarkerAggregation, seed);
         cfg.profile = profile;
-        let mut c = TreeController::new(&program, &Interpreter, seed, cfg.robots);
+        let mut c = TreeController::new(&engine, seed, cfg.robots);
         match simulate(&cfg, &mut c, &mut s) {
             Ok(r) => scores.push(r.objective),
             Err(e) => eprintln!("seed {seed}: {e:?}"),

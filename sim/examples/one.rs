@@ -2,7 +2,7 @@
 //! mean objective and motion statistics (share of robot-ticks with |Δx|,|Δy| < 5 mm).
 //! `one 'TREE' mission profile runs first mask` computes only the sensors the tree reads.
 #![allow(clippy::needless_range_loop)]
-use bt_runtime::{Actuators, Interpreter, Profile, Program};
+use bt_runtime::{Actuators, Interpreter, Profile, Program, TickEngine};
 use swarm_sim::{simulate, MissionKind, Observer, RunConfig, Sensing, TreeController, World};
 
 #[derive(Default)]
@@ -56,7 +56,7 @@ fn main() {
     let profile = Profile::from_name(&a[3]).expect("profile");
     let runs: u64 = a[4].parse().unwrap();
     let first: u64 = a.get(5).map_or(1, |s| s.parse().unwrap());
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let masked = a.get(6).is_some_and(|m| m == "mask");
     let mut scores = Vec::new();
     let mut m = Motion::default();
@@ -64,9 +64,9 @@ fn main() {
         let mut cfg = RunConfig::new(mission, s);
         cfg.profile = profile;
         if masked {
-            cfg.sensing = Sensing::of_program(&program);
+            cfg.sensing = Sensing::of_program(engine.program());
         }
-        let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
+        let mut c = TreeController::new(&engine, s, cfg.robots);
         scores.push(simulate(&cfg, &mut c, &mut m).unwrap().objective);
     }
     let k = scores.len() as f64;

@@ -66,12 +66,12 @@ fn main() {
     };
     let runs: u64 = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(30);
     let first: u64 = a.get(5).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let mut b = Blind::default();
     for s in first..first + runs {
         let mut cfg = RunConfig::new(mission, s);
         cfg.profile = profile;
-        let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
+        let mut c = TreeController::new(&engine, s, cfg.robots);
         if let Err(e) = simulate(&cfg, &mut c, &mut b) {
             eprintln!("seed {s}: {e:?}");
         }

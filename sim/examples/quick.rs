@@ -8,12 +8,12 @@ fn main() {
     let mission = MissionKind::from_name(&a[2]).expect("mission");
     let profile = Profile::from_name(&a[3]).expect("profile");
     let runs: u64 = a[4].parse().unwrap();
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let mut cfg = RunConfig::new(mission, 1);
     cfg.profile = profile;
     let seeds: Vec<u64> = (1..=runs).collect();
     let t = std::time::Instant::now();
-    let r = run_batch(&program, &Interpreter, &cfg, &seeds);
+    let r = run_batch(&engine, &cfg, &seeds);
     let v: Vec<f64> = r.into_iter().map(|r| r.unwrap().objective).collect();
     let m = v.iter().sum::<f64>() / v.len() as f64;
     let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt();

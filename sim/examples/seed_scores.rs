@@ -12,14 +12,11 @@ fn main() {
     else {
         return;
     };
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let mut cfg = RunConfig::new(mission, 1);
     cfg.profile = profile;
     let seeds: Vec<u64> = (1..=runs).collect();
-    for (s, r) in seeds
-        .iter()
-        .zip(run_batch(&program, &Interpreter, &cfg, &seeds))
-    {
+    for (s, r) in seeds.iter().zip(run_batch(&engine, &cfg, &seeds)) {
         match r {
             Ok(r) => println!("{s},{}", r.objective),
             Err(e) => eprintln!("seed {s}: {e:?}"),

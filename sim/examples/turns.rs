@@ -80,12 +80,12 @@ fn main() {
     else {
         return;
     };
-    let program = Program::new(&tree, profile);
+    let engine = Interpreter::new(Program::new(&tree, profile));
     let mut t = Turns::default();
     for s in 1..=runs {
         let mut cfg = RunConfig::new(mission, s);
         cfg.profile = profile;
-        let mut c = TreeController::new(&program, &Interpreter, s, cfg.robots);
+        let mut c = TreeController::new(&engine, s, cfg.robots);
         if let Err(e) = simulate(&cfg, &mut c, &mut t) {
             eprintln!("seed {s}: {e:?}");
             return;

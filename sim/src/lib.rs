@@ -6,12 +6,13 @@
 //! ```ignore
 //! let tree = bt_grammar::parse_and_check(src)?;            // sim never parses text itself
 //! let program = bt_runtime::Program::new(&tree, Profile::automode());
+//! let engine = Interpreter::new(program);                  // or bt_compiler::jit::compile
 //! let mut cfg = RunConfig::new(MissionKind::from_name("stop").unwrap(), 7);
 //! cfg.profile = Profile::automode();                       // scoring profile = program's
-//! let r: RunResult = run(&program, &Interpreter, &cfg)?;   // one run
-//! let v = run_batch(&program, &Interpreter, &cfg, &seeds); // one tree × seeds (rayon)
-//! let g = run_grid(&programs, &Interpreter, &cfg, &seeds); // trees × seeds (rayon)
-//! let (r, trace) = run_traced(&program, &Interpreter, &cfg)?; // per tick, per robot
+//! let r: RunResult = run(&engine, &cfg)?;                  // one run
+//! let v = run_batch(&engine, &cfg, &seeds);                // one tree × seeds (rayon)
+//! let g = run_grid(&engines, &cfg, &seeds);                // trees × seeds (rayon)
+//! let (r, trace) = run_traced(&engine, &cfg)?;             // per tick, per robot
 //! ```
 //!
 //! [`RunConfig`] holds mission, [`NoiseModel`] (`design`, `pseudo-reality`), profile, seed,

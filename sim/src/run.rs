@@ -8,7 +8,7 @@ use crate::noise::NoiseModel;
 use crate::rng::{stream, stream_key, Purpose};
 use crate::sensing::Sensing;
 use crate::world::World;
-use bt_runtime::{Actuators, Profile, Program, RawSensors, Robot, TickEngine};
+use bt_runtime::{Actuators, Profile, RawSensors, Robot, TickEngine};
 use rand::Rng;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 pub struct RunConfig {
     pub mission: MissionKind,
     pub noise: NoiseModel,
-    /// Scoring profile (the STOP objective); build the [`Program`] with the same profile.
+    /// Scoring profile (the STOP objective); build the [`Program`](bt_runtime::Program) with the same profile.
     pub profile: Profile,
     pub seed: u64,
     pub robots: usize,
@@ -141,16 +141,16 @@ pub trait Controller {
     fn control(&mut self, robot: usize, tick: u32, sensors: &RawSensors) -> Actuators;
 }
 
-/// A swarm of [`Robot`]s running one [`Program`] through one engine.
+/// A swarm of [`Robot`]s ticked by one engine (with the [`Program`](bt_runtime::Program) it was built for).
 pub struct TreeController<'a, E: TickEngine + ?Sized> {
-    program: &'a Program,
     engine: &'a E,
     robots: Vec<Robot>,
 }
 
 impl<'a, E: TickEngine + ?Sized> TreeController<'a, E> {
     /// Robot i gets id i and the control stream (seed, Control, i).
-    pub fn new(program: &'a Program, engine: &'a E, seed: u64, robots: usize) -> Self {
+    pub fn new(engine: &'a E, seed: u64, robots: usize) -> Self {
+        let program = engine.program();
         let robots = (0..robots)
             .map(|i| {
                 Robot::new(
@@ -160,18 +160,14 @@ impl<'a, E: TickEngine + ?Sized> TreeController<'a, E> {
                 )
             })
             .collect();
-        TreeController {
-            program,
-            engine,
-            robots,
-        }
+        TreeController { engine, robots }
     }
 }
 
 impl<E: TickEngine + ?Sized> Controller for TreeController<'_, E> {
     #[inline]
     fn control(&mut self, robot: usize, _: u32, sensors: &RawSensors) -> Actuators {
-        self.robots[robot].control_step(self.program, self.engine, sensors)
+        self.robots[robot].control_step(self.engine, sensors)
     }
 }
 
@@ -264,60 +260,53 @@ fn simulate_impl<C: Controller, O: Observer, const TIMED: bool>(
     ))
 }
 
-/// One run of a tree program.
-pub fn run<E: TickEngine + ?Sized>(
-    program: &Program,
-    engine: &E,
-    cfg: &RunConfig,
-) -> Result<RunResult, SimError> {
-    let mut c = TreeController::new(program, engine, cfg.seed, cfg.robots);
+/// One run of the engine's program.
+pub fn run<E: TickEngine + ?Sized>(engine: &E, cfg: &RunConfig) -> Result<RunResult, SimError> {
+    let mut c = TreeController::new(engine, cfg.seed, cfg.robots);
     simulate(cfg, &mut c, &mut ())
 }
 
-/// One run of a tree program with a full trace.
+/// One run of the engine's program with a full trace.
 pub fn run_traced<E: TickEngine + ?Sized>(
-    program: &Program,
     engine: &E,
     cfg: &RunConfig,
 ) -> Result<(RunResult, Trace), SimError> {
-    let mut c = TreeController::new(program, engine, cfg.seed, cfg.robots);
+    let mut c = TreeController::new(engine, cfg.seed, cfg.robots);
     let mut trace = Trace::default();
     let r = simulate(cfg, &mut c, &mut trace)?;
     Ok((r, trace))
 }
 
-/// One tree on many seeds (`base` with each seed), in parallel; results in seed order,
-/// identical bits whatever the number of threads.
+/// One tree (the engine's program) on many seeds (`base` with each seed), in parallel;
+/// results in seed order, identical bits whatever the number of threads.
 pub fn run_batch<E: TickEngine + ?Sized>(
-    program: &Program,
     engine: &E,
     base: &RunConfig,
     seeds: &[u64],
 ) -> Vec<Result<RunResult, SimError>> {
     seeds
         .par_iter()
-        .map(|&s| run(program, engine, &base.with_seed(s)))
+        .map(|&s| run(engine, &base.with_seed(s)))
         .collect()
 }
 
-/// Many trees × many seeds, in parallel over all (tree, seed) jobs; `out[t][s]` is tree t
-/// on seed s.
-pub fn run_grid<E: TickEngine + ?Sized>(
-    programs: &[Program],
-    engine: &E,
+/// Many trees (one engine each) × many seeds, in parallel over all (tree, seed) jobs;
+/// `out[t][s]` is tree t on seed s.
+pub fn run_grid<E: TickEngine>(
+    engines: &[E],
     base: &RunConfig,
     seeds: &[u64],
 ) -> Vec<Vec<Result<RunResult, SimError>>> {
-    let jobs: Vec<(usize, u64)> = (0..programs.len())
+    let jobs: Vec<(usize, u64)> = (0..engines.len())
         .flat_map(|t| seeds.iter().map(move |&s| (t, s)))
         .collect();
     let flat: Vec<_> = jobs
         .par_iter()
-        .map(|&(t, s)| run(&programs[t], engine, &base.with_seed(s)))
+        .map(|&(t, s)| run(&engines[t], &base.with_seed(s)))
         .collect();
-    let mut out: Vec<Vec<_>> = Vec::with_capacity(programs.len());
+    let mut out: Vec<Vec<_>> = Vec::with_capacity(engines.len());
     let mut it = flat.into_iter();
-    for _ in programs {
+    for _ in engines {
         out.push(it.by_ref().take(seeds.len()).collect());
     }
     out

@@ -52,8 +52,7 @@ pub fn run(args: Args) -> u8 {
             }
         }
     };
-    let program = Program::new(&tree, profile);
-    let engine = match jit::compile(&program) {
+    let engine = match jit::compile(Program::new(&tree, profile)) {
         Ok(e) => e,
         Err(e) => {
             eprintln!("error: `{}`: {e}", loaded.name);

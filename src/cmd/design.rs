@@ -230,7 +230,7 @@ impl Design {
             )),
             profile,
         );
-        if let Err(e) = super::engine::select(&args.engine, &probe) {
+        if let Err(e) = super::engine::select(&args.engine, probe) {
             eprintln!("error: {e}");
             return Err(super::USAGE);
         }
@@ -689,7 +689,7 @@ impl bt_eval::Evaluator for SimEvaluator {
                 }
             })
             .collect();
-        let programs: Vec<(Program, RunConfig)> = trees
+        let engines: Vec<(Option<Box<dyn bt_runtime::TickEngine>>, RunConfig)> = trees
             .par_iter()
             .map(|tree| {
                 // Only the sensors the tree's reachable modules read (same result, less work).
@@ -697,24 +697,16 @@ impl bt_eval::Evaluator for SimEvaluator {
                     sensing: super::simulate::sensing(tree, &self.profile),
                     ..self.base
                 };
-                (Program::new(tree, self.profile), cfg)
+                let program = Program::new(tree, self.profile);
+                (super::engine::select(&self.engine, program).ok(), cfg)
             })
-            .collect();
-        let engines: Vec<Option<super::engine::Engine<'_>>> = programs
-            .par_iter()
-            .map(|(program, _)| super::engine::select(&self.engine, program).ok())
             .collect();
         jobs.par_iter()
             .zip(which.par_iter())
-            .map(|(job, &t)| {
-                let (program, cfg) = &programs[t];
-                match &engines[t] {
-                    Some(engine) => {
-                        swarm_sim::run(program, engine.tick_engine(), &cfg.with_seed(job.seed))
-                            .map_or(f64::NEG_INFINITY, |r| r.objective)
-                    }
-                    None => f64::NEG_INFINITY,
-                }
+            .map(|(job, &t)| match &engines[t] {
+                (Some(engine), cfg) => swarm_sim::run(engine.as_ref(), &cfg.with_seed(job.seed))
+                    .map_or(f64::NEG_INFINITY, |r| r.objective),
+                (None, _) => f64::NEG_INFINITY,
             })
             .collect()
     }

@@ -137,7 +137,7 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
         return Err(super::REJECTED);
     };
     let profile = super::input::profile(&s.profile)?;
-    let program = bt_runtime::Program::new(&tree, profile);
+    let engine = bt_runtime::Interpreter::new(bt_runtime::Program::new(&tree, profile));
     let Some(end) = first_seed.checked_add(runs.max(1)) else {
         eprintln!("error: --assess-seed + --assess-runs overflows");
         return Err(super::USAGE);
@@ -161,7 +161,7 @@ fn assess(l: &Loaded, first_seed: u64, runs: u64) -> Result<(f64, f64), u8> {
             return Err(super::REJECTED);
         }
         let mut sum = 0.0;
-        for r in swarm_sim::run_batch(&program, &bt_runtime::Interpreter, &cfg, &seeds) {
+        for r in swarm_sim::run_batch(&engine, &cfg, &seeds) {
             match r {
                 Ok(r) => sum += r.objective,
                 Err(e) => {

@@ -104,8 +104,7 @@ pub fn run(mut args: Args) -> u8 {
         Ok(l) => l,
         Err(code) => return code,
     };
-    let program = Program::new(&loaded.tree, profile);
-    let engine = match engine::select(&args.engine, &program) {
+    let engine = match engine::select(&args.engine, Program::new(&loaded.tree, profile)) {
         Ok(e) => e,
         Err(msg) => return usage(msg),
     };
@@ -122,7 +121,7 @@ pub fn run(mut args: Args) -> u8 {
     let seeds: Vec<u64> = (args.seed..=last_seed).collect();
     let start = Instant::now();
     if args.trace.is_some() || args.replay.is_some() {
-        match run_traced(&program, engine.tick_engine(), &cfg) {
+        match run_traced(engine.as_ref(), &cfg) {
             Ok((_, trace)) => {
                 if let Some(path) = &args.replay {
                     let title = format!("{} — {} seed {}", loaded.name, mission.name(), cfg.seed);
@@ -155,7 +154,7 @@ pub fn run(mut args: Args) -> u8 {
             }
         }
     }
-    let results = run_batch(&program, engine.tick_engine(), &cfg, &seeds);
+    let results = run_batch(engine.as_ref(), &cfg, &seeds);
     let wall = start.elapsed();
     let mut objectives = Vec::with_capacity(results.len());
     for r in results {

@@ -133,13 +133,13 @@ fn evaluate(path: &str, cfg: &swarm_sim::RunConfig, seeds: &[u64], n: u64) {
             return;
         }
     };
-    let program = bt_runtime::Program::new(&tree, cfg.profile);
+    let engine = bt_runtime::Interpreter::new(bt_runtime::Program::new(&tree, cfg.profile));
     let cfg = &swarm_sim::RunConfig {
         sensing: super::simulate::sensing(&tree, &cfg.profile),
         ..*cfg
     };
     let start = std::time::Instant::now();
-    let results = swarm_sim::run_batch(&program, &bt_runtime::Interpreter, cfg, seeds);
+    let results = swarm_sim::run_batch(&engine, cfg, seeds);
     let mut scores = Vec::with_capacity(results.len());
     for r in results {
         match r {

@@ -31,10 +31,10 @@ fn replay_file(dir: &Path, ticks: u32) -> PathBuf {
     )
     .expect("valid tree");
     let profile = bt_runtime::Profile::paper();
-    let program = bt_runtime::Program::new(&tree, profile);
+    let engine = bt_runtime::Interpreter::new(bt_runtime::Program::new(&tree, profile));
     let mut cfg = swarm_sim::RunConfig::new(swarm_sim::MissionKind::MarkerAggregation, 7);
     cfg.ticks = ticks;
-    let (_, trace) = swarm_sim::run_traced(&program, &bt_runtime::Interpreter, &cfg).expect("run");
+    let (_, trace) = swarm_sim::run_traced(&engine, &cfg).expect("run");
     let scene = bt_viz::replay::Scene {
         title: "marker-aggregation seed 7",
         mission: cfg.mission.mission(),
