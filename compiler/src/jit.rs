@@ -39,19 +39,22 @@
 //! compiled from, and ticks a robot with that program ([`TickEngine::tick`]), so code
 //! compiled for one tree can never be run with another (there is no program to pass). A
 //! tree the JIT cannot compile is a [`JitError`] for the caller to report; nothing falls
-//! back to the interpreter behind its back. [`JitCache`] compiles each canonical tree once
-//! per profile for batch evaluation.
+//! back to the interpreter behind its back. The runtime functions the code calls and their
+//! signatures come from the one table [`bt_runtime::abi::Import`]. [`JitCache`] compiles
+//! each canonical tree once per profile for batch evaluation.
 
 use crate::analysis::module_returns;
 use bt_grammar::catalogue::ReturnSet;
 use bt_grammar::tree::{ControlKind, Tree};
-use bt_runtime::abi::{self, CompiledTick, STATUS_FAILURE, STATUS_RUNNING, STATUS_SUCCESS};
+use bt_runtime::abi::{
+    self, AbiType, CompiledTick, Import, STATUS_FAILURE, STATUS_RUNNING, STATUS_SUCCESS,
+};
 use bt_runtime::modules::{BLACK_FLOOR_MAX, GREY_FLOOR_ABOVE, GREY_FLOOR_BELOW, WHITE_FLOOR_MIN};
 use bt_runtime::{Module, Op, Profile, Program, Robot, Status, TickEngine};
 use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use cranelift_codegen::ir::{
-    types, AbiParam, BlockArg, FuncRef, InstBuilder, JumpTableData, MemFlagsData, Signature,
-    UserFuncName, Value,
+    types, AbiParam, BlockArg, FuncRef, InstBuilder, JumpTableData, MemFlagsData, UserFuncName,
+    Value,
 };
 use cranelift_codegen::isa::OwnedTargetIsa;
 use cranelift_codegen::settings::{self, Configurable};
@@ -209,44 +212,31 @@ pub fn compile(program: Program) -> Result<JitEngine, JitError> {
     let start = Instant::now();
     let ptr = isa.pointer_type();
     let mut jb = JITBuilder::with_isa(isa, default_libcall_names());
-    for (name, addr) in abi::symbols() {
-        jb.symbol(name, addr);
+    for &import in Import::ALL {
+        jb.symbol(import.symbol(), import.address());
     }
     let mut module = JITModule::new(jb);
 
-    // The ABI table as cranelift signatures (bt_runtime::abi documents each function).
-    let sig = |params: &[AbiParam], ret: AbiParam| {
+    // Every import declared with the signature of the runtime's table, in its order (they
+    // are `fn0`… in the IR).
+    let mut imports = Vec::with_capacity(Import::COUNT);
+    for &import in Import::ALL {
+        let abi = import.signature();
         let mut s = module.make_signature();
-        s.params.extend_from_slice(params);
-        s.returns.push(ret);
-        s
-    };
-    let p = AbiParam::new(ptr);
-    let u8p = AbiParam::new(types::I8).uext();
-    let u32p = AbiParam::new(types::I32).uext();
-    let f64p = AbiParam::new(types::F64);
-    let sigs: [Signature; 9] = [
-        sig(&[p, p, p, u32p], u8p),          // exploration
-        sig(&[p, p, u32p, u32p, f64p], u8p), // grouping
-        sig(&[p, p, u32p, u32p, f64p], u8p), // isolation
-        sig(&[p, p, u8p, f64p, f64p], u8p),  // meeting
-        sig(&[p, p, p, u8p, u32p], u8p),     // acknowledgement
-        sig(&[p, p, f64p, u32p], u8p),       // neighborhood_count
-        sig(&[p, p, f64p, u32p], u8p),       // inverted_neighborhood_count
-        sig(&[p, u8p], u8p),                 // receiving_signal
-        sig(&[p], f64p),                     // draw
-    ];
-    let tick_sig: Signature = sig(&[p, p, p, p], u8p);
-
-    let declare = |module: &mut JITModule, name: &str, s: &Signature| {
-        module
-            .declare_function(name, Linkage::Import, s)
-            .map_err(|e| JitError::Codegen(e.to_string()))
-    };
-    let mut imports = Vec::with_capacity(IMPORT_NAMES.len());
-    for (name, s) in IMPORT_NAMES.iter().zip(&sigs) {
-        imports.push(declare(&mut module, name, s)?);
+        s.params
+            .extend(abi.params.iter().map(|&t| abi_param(t, ptr)));
+        s.returns.push(abi_param(abi.ret, ptr));
+        let id = module
+            .declare_function(import.symbol(), Linkage::Import, &s)
+            .map_err(|e| JitError::Codegen(e.to_string()))?;
+        imports.push(id);
     }
+    // The tick function: `abi::CompiledTick`, (robot, program, memory, states) -> status.
+    let mut tick_sig = module.make_signature();
+    tick_sig
+        .params
+        .extend([AbiType::Ptr; 4].map(|t| abi_param(t, ptr)));
+    tick_sig.returns.push(abi_param(AbiType::U8, ptr));
     let tick_id = module
         .declare_function("btc_tick_root", Linkage::Local, &tick_sig)
         .map_err(|e| JitError::Codegen(e.to_string()))?;
@@ -272,17 +262,7 @@ pub fn compile(program: Program) -> Result<JitEngine, JitError> {
             program_ptr: params[1],
             memory: params[2],
             states: params[3],
-            abi: Abi {
-                exploration: refs[0],
-                grouping: refs[1],
-                isolation: refs[2],
-                meeting: refs[3],
-                acknowledgement: refs[4],
-                neighborhood_count: refs[5],
-                inverted_neighborhood_count: refs[6],
-                receiving_signal: refs[7],
-                draw: refs[8],
-            },
+            imports: refs,
         };
         let status = t.translate_node(Program::ROOT);
         let v = t.value(status);
@@ -292,8 +272,8 @@ pub fn compile(program: Program) -> Result<JitEngine, JitError> {
     }
     let mut clif =
         String::from("; btc tick function: fn(robot, program, memory, states) -> status\n");
-    for (i, name) in IMPORT_NAMES.iter().enumerate() {
-        clif.push_str(&format!("; fn{i} = {name}\n"));
+    for (i, import) in Import::ALL.iter().enumerate() {
+        clif.push_str(&format!("; fn{i} = {}\n", import.symbol()));
     }
     clif.push_str(&ctx.func.display().to_string());
     module
@@ -320,32 +300,15 @@ pub fn compile(program: Program) -> Result<JitEngine, JitError> {
     })
 }
 
-/// The ABI functions the compiled code calls, in the order of [`Abi`]'s fields (they are
-/// `fn0`… in the IR).
-const IMPORT_NAMES: [&str; 9] = [
-    "btc_exploration",
-    "btc_grouping",
-    "btc_isolation",
-    "btc_meeting",
-    "btc_acknowledgement",
-    "btc_neighborhood_count",
-    "btc_inverted_neighborhood_count",
-    "btc_receiving_signal",
-    "btc_draw",
-];
-
-/// The runtime functions the compiled code calls: one per module kind that needs the
-/// runtime, plus the draw of `bernoulli`.
-struct Abi {
-    exploration: FuncRef,
-    grouping: FuncRef,
-    isolation: FuncRef,
-    meeting: FuncRef,
-    acknowledgement: FuncRef,
-    neighborhood_count: FuncRef,
-    inverted_neighborhood_count: FuncRef,
-    receiving_signal: FuncRef,
-    draw: FuncRef,
+/// The cranelift parameter for an ABI type: pointers at the host's width, `u8` and `u32`
+/// zero-extended to the register (the C ABI of the runtime's `extern "C"` functions).
+fn abi_param(t: AbiType, ptr: ir::Type) -> AbiParam {
+    match t {
+        AbiType::Ptr => AbiParam::new(ptr),
+        AbiType::U8 => AbiParam::new(types::I8).uext(),
+        AbiType::U32 => AbiParam::new(types::I32).uext(),
+        AbiType::F64 => AbiParam::new(types::F64),
+    }
 }
 
 /// A node's status while compiling: a constant when it is known at compile time.
@@ -363,7 +326,8 @@ struct FunctionTranslator<'a> {
     program_ptr: Value,
     memory: Value,
     states: Value,
-    abi: Abi,
+    /// The imports declared in this function, indexed by `Import as usize`.
+    imports: Vec<FuncRef>,
 }
 
 impl FunctionTranslator<'_> {
@@ -589,9 +553,9 @@ impl FunctionTranslator<'_> {
             }
             Module::Grouping { nmin, nmax, alpha } | Module::Isolation { nmin, nmax, alpha } => {
                 let f = if matches!(module, Module::Grouping { .. }) {
-                    self.abi.grouping
+                    Import::Grouping
                 } else {
-                    self.abi.isolation
+                    Import::Isolation
                 };
                 let nmin = self.b.ins().iconst(types::I32, nmin as i64);
                 let nmax = self.b.ins().iconst(types::I32, nmax as i64);
@@ -607,14 +571,14 @@ impl FunctionTranslator<'_> {
                 let dmin = self.b.ins().f64const(dmin);
                 let alpha = self.b.ins().f64const(alpha);
                 let args = [self.robot, self.program_ptr, s, dmin, alpha];
-                self.call(self.abi.meeting, &args)
+                self.call(Import::Meeting, &args)
             }
             Module::Acknowledgement { signal, tmax } => {
                 let state = self.state(leaf);
                 let s = self.b.ins().iconst(types::I8, signal as i64);
                 let tmax = self.b.ins().iconst(types::I32, tmax as i64);
                 let args = [self.robot, self.program_ptr, state, s, tmax];
-                self.call(self.abi.acknowledgement, &args)
+                self.call(Import::Acknowledgement, &args)
             }
             // Conditions are never actions (`Program` sorts them by `Module::is_action`).
             _ => return St::Known(STATUS_FAILURE),
@@ -635,15 +599,15 @@ impl FunctionTranslator<'_> {
             Module::FixedProbability { beta } => self.bernoulli(beta),
             Module::ReceivingSignal { signal } => {
                 let s = self.b.ins().iconst(types::I8, signal as i64);
-                let r = self.call(self.abi.receiving_signal, &[self.robot, s]);
+                let r = self.call(Import::ReceivingSignal, &[self.robot, s]);
                 St::Dyn(self.b.ins().icmp_imm_u(IntCC::Equal, r, 0))
             }
             Module::NeighborhoodCount { eta, xi }
             | Module::InvertedNeighborhoodCount { eta, xi } => {
                 let f = if matches!(module, Module::NeighborhoodCount { .. }) {
-                    self.abi.neighborhood_count
+                    Import::NeighborhoodCount
                 } else {
-                    self.abi.inverted_neighborhood_count
+                    Import::InvertedNeighborhoodCount
                 };
                 let eta = self.b.ins().f64const(eta);
                 let xi = self.b.ins().iconst(types::I32, xi as i64);
@@ -664,7 +628,7 @@ impl FunctionTranslator<'_> {
         if p.is_nan() || p <= 0.0 {
             return St::Known(STATUS_FAILURE);
         }
-        let draw = self.call(self.abi.draw, &[self.robot]);
+        let draw = self.call(Import::Draw, &[self.robot]);
         let below = self.fcmp(FloatCC::LessThan, draw, p);
         // true → SUCCESS = 0, false → FAILURE = 1.
         St::Dyn(self.b.ins().bxor_imm_u(below, 1))
@@ -750,7 +714,7 @@ impl FunctionTranslator<'_> {
         self.b.switch_to_block(slow);
         let tau = self.b.ins().iconst(types::I32, tau as i64);
         let args = [self.robot, self.program_ptr, state, tau];
-        self.call(self.abi.exploration, &args);
+        self.call(Import::Exploration, &args);
         self.b.ins().jump(join, &[]);
 
         self.b.switch_to_block(join);
@@ -775,7 +739,9 @@ impl FunctionTranslator<'_> {
         self.b.ins().iadd_imm_u(self.states, at)
     }
 
-    fn call(&mut self, f: FuncRef, args: &[Value]) -> Value {
+    /// Calls `import` (declared in this function) and returns its one result.
+    fn call(&mut self, import: Import, args: &[Value]) -> Value {
+        let f = self.imports[import as usize];
         let call = self.b.ins().call(f, args);
         self.b.inst_results(call)[0]
     }

@@ -35,30 +35,22 @@
 //! - from a leaf state pointer, [`STATE_TURNING_OFFSET`]: `bool`, exploration's TURN flag
 //!   (read).
 //!
-//! # Functions (register each with the JIT builder under its name, see [`symbols`])
+//! # Imports: one table
+//! [`Import`] is the one list of the runtime functions compiled code calls. Each entry
+//! names its function once; from it come the symbol name ([`Import::symbol`], the
+//! function's own name), its address ([`Import::address`], for `JITBuilder::symbol`) and
+//! its signature in ABI types ([`Import::signature`]: [`AbiType::Ptr`], `U8`, `U32`,
+//! `F64`), from which the JIT derives its declarations and call signatures. The signature
+//! is written once, in Rust types, and the address is taken through a function pointer of
+//! exactly that type, so a table that disagrees with its function does not compile.
+//!
 //! One entry point per module kind that needs the runtime, resolved at compile time: it
 //! takes the leaf's parameters as immediates (already typed and truncated by the
 //! [`Program`]) and, for the modules with state, the leaf's state pointer. None of them
-//! checks pointers or indices: the compiler has proven them (the program is bound at
-//! compile time and [`run_compiled`] sizes the robot). Each runs the interpreter's own
-//! module function ([`modules::action`] / [`modules::condition`]) on the same module value.
-//!
-//! | name | signature | does |
-//! |---|---|---|
-//! | `btc_exploration` | `(robot, program, state, tau: u32) -> u8` | ticks `exploration(tau)` |
-//! | `btc_grouping` | `(robot, program, nmin: u32, nmax: u32, alpha: f64) -> u8` | ticks `grouping` |
-//! | `btc_isolation` | `(robot, program, nmin: u32, nmax: u32, alpha: f64) -> u8` | ticks `isolation` |
-//! | `btc_meeting` | `(robot, program, signal: u8, dmin: f64, alpha: f64) -> u8` | ticks `meeting` |
-//! | `btc_acknowledgement` | `(robot, program, state, signal: u8, tmax: u32) -> u8` | ticks `acknowledgement` |
-//! | `btc_neighborhood_count` | `(robot, program, eta: f64, xi: u32) -> u8` | verifies it (SUCCESS/FAILURE) |
-//! | `btc_inverted_neighborhood_count` | `(robot, program, eta: f64, xi: u32) -> u8` | verifies it |
-//! | `btc_receiving_signal` | `(robot, signal: u8) -> u8` | 1 if a buffered message matches `signal` (7 = any) |
-//! | `btc_draw` | `(robot) -> f64` | one `rng.random::<f64>()` on the robot's RNG |
-//!
-//! The generic, checked entry points of the first ABI (`btc_action_tick`,
-//! `btc_condition_tick`, `btc_ground_reading`, `btc_bernoulli`, `btc_receiving`,
-//! `btc_neighbours`, `btc_memory`: null pointers and out-of-range leaves give FAILURE) stay
-//! for hand-written callers; compiled code no longer uses them.
+//! checks pointers or indices: the compiler has proven them (the engine owns the program
+//! it was compiled from and [`run_compiled`] sizes the robot). Each runs the interpreter's
+//! own module function ([`modules::action`] / [`modules::condition`]) on the same module
+//! value; the doc of each [`Import`] variant says what it does.
 //!
 //! # Inlined leaves
 //! - `stop`: stores 0.0 into both wheels; RUNNING.
@@ -322,112 +314,127 @@ pub unsafe extern "C" fn btc_draw(robot: *mut Robot) -> f64 {
     (*robot).rng.random::<f64>()
 }
 
-/// Ticks action leaf `leaf` (checked generic entry); returns a status byte.
-///
-/// # Safety
-/// See the module documentation; null pointers and out-of-range leaves give FAILURE.
-pub unsafe extern "C" fn btc_action_tick(
-    robot: *mut Robot,
-    program: *const Program,
-    leaf: u32,
-) -> u8 {
-    match (robot.as_mut(), program.as_ref()) {
-        (Some(r), Some(p)) => r.tick_action(p, leaf) as u8,
-        _ => STATUS_FAILURE,
-    }
+/// A type that crosses the ABI, in the runtime's terms (the JIT maps each to one of its
+/// own).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AbiType {
+    /// A pointer (robot, program, leaf state), of the host's pointer width.
+    Ptr,
+    /// A `u8`: a status byte, a boolean (0 / 1) or a signal; zero-extended.
+    U8,
+    /// A `u32`, zero-extended.
+    U32,
+    /// An `f64`.
+    F64,
 }
 
-/// Verifies condition leaf `leaf` (checked generic entry); returns SUCCESS or FAILURE.
-///
-/// # Safety
-/// See the module documentation; null pointers and out-of-range leaves give FAILURE.
-pub unsafe extern "C" fn btc_condition_tick(
-    robot: *mut Robot,
-    program: *const Program,
-    leaf: u32,
-) -> u8 {
-    match (robot.as_mut(), program.as_ref()) {
-        (Some(r), Some(p)) => r.tick_condition(p, leaf) as u8,
-        _ => STATUS_FAILURE,
-    }
+/// The Rust types allowed in an [`Import`]'s signature, with their [`AbiType`].
+pub trait AbiValue {
+    const TYPE: AbiType;
+}
+impl AbiValue for u8 {
+    const TYPE: AbiType = AbiType::U8;
+}
+impl AbiValue for u32 {
+    const TYPE: AbiType = AbiType::U32;
+}
+impl AbiValue for f64 {
+    const TYPE: AbiType = AbiType::F64;
+}
+impl<T> AbiValue for *mut T {
+    const TYPE: AbiType = AbiType::Ptr;
+}
+impl<T> AbiValue for *const T {
+    const TYPE: AbiType = AbiType::Ptr;
 }
 
-/// The filtered ground reading (0.0, 0.5 or 1.0); 0.5 for a null robot.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe extern "C" fn btc_ground_reading(robot: *const Robot) -> f64 {
-    robot.as_ref().map_or(0.5, |r| r.view.ground())
+/// An [`Import`]'s signature: its parameters in order and its one return value (the C
+/// calling convention of the host).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AbiSignature {
+    pub params: &'static [AbiType],
+    pub ret: AbiType,
 }
 
-/// `Bernoulli(p)` on the robot's RNG: one draw iff `0 < p < 1`. Returns 1 on success.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe extern "C" fn btc_bernoulli(robot: *mut Robot, p: f64) -> u8 {
-    robot
-        .as_mut()
-        .map_or(0, |r| modules::bernoulli(&mut r.rng, p) as u8)
+/// Makes [`Import`] from one list of `Variant => function(param types) -> return type;`.
+macro_rules! imports {
+    ($( $(#[$doc:meta])* $variant:ident => $func:ident($($param:ty),*) -> $ret:ty; )*) => {
+        /// The runtime functions compiled code calls: one table, each entry named once (see
+        /// the module documentation).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Import {
+            $( $(#[$doc])* $variant, )*
+        }
+
+        impl Import {
+            /// Every import, in the table's order: `Import::ALL[i] as usize == i`.
+            pub const ALL: &'static [Import] = &[$(Import::$variant),*];
+            /// The number of imports.
+            pub const COUNT: usize = Import::ALL.len();
+
+            /// The symbol compiled code imports it by: the function's own name.
+            pub fn symbol(self) -> &'static str {
+                match self {
+                    $(Import::$variant => stringify!($func),)*
+                }
+            }
+
+            /// The function's address, for `JITBuilder::symbol`. Taken through a function
+            /// pointer of the signature the table states, so the two cannot disagree.
+            pub fn address(self) -> *const u8 {
+                match self {
+                    $(Import::$variant => {
+                        let f: unsafe extern "C" fn($($param),*) -> $ret = $func;
+                        f as *const u8
+                    })*
+                }
+            }
+
+            /// The signature in ABI types, from the Rust types the table states.
+            pub fn signature(self) -> AbiSignature {
+                match self {
+                    $(Import::$variant => AbiSignature {
+                        params: &[$(<$param as AbiValue>::TYPE),*],
+                        ret: <$ret as AbiValue>::TYPE,
+                    },)*
+                }
+            }
+        }
+    };
 }
 
-/// 1 if a buffered message matches `signal` (1..=6, or 7 for any non-zero signal).
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe extern "C" fn btc_receiving(robot: *const Robot, signal: u8) -> u8 {
-    robot.as_ref().map_or(0, |r| r.view.receiving(signal) as u8)
-}
-
-/// Distinct senders heard this tick.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe extern "C" fn btc_neighbours(robot: *const Robot) -> u32 {
-    robot.as_ref().map_or(0, |r| r.view.neighbours())
-}
-
-/// The robot's memory slots (see the module documentation), null for a null robot.
-///
-/// # Safety
-/// See the module documentation.
-pub unsafe extern "C" fn btc_memory(robot: *mut Robot) -> *mut u32 {
-    robot
-        .as_mut()
-        .map_or(std::ptr::null_mut(), |r| r.memory.as_mut_ptr())
-}
-
-/// Every ABI function with its symbol name, for `JITBuilder::symbol`.
-pub fn symbols() -> [(&'static str, *const u8); 16] {
-    [
-        ("btc_exploration", btc_exploration as *const u8),
-        ("btc_grouping", btc_grouping as *const u8),
-        ("btc_isolation", btc_isolation as *const u8),
-        ("btc_meeting", btc_meeting as *const u8),
-        ("btc_acknowledgement", btc_acknowledgement as *const u8),
-        (
-            "btc_neighborhood_count",
-            btc_neighborhood_count as *const u8,
-        ),
-        (
-            "btc_inverted_neighborhood_count",
-            btc_inverted_neighborhood_count as *const u8,
-        ),
-        ("btc_receiving_signal", btc_receiving_signal as *const u8),
-        ("btc_draw", btc_draw as *const u8),
-        ("btc_action_tick", btc_action_tick as *const u8),
-        ("btc_condition_tick", btc_condition_tick as *const u8),
-        ("btc_ground_reading", btc_ground_reading as *const u8),
-        ("btc_bernoulli", btc_bernoulli as *const u8),
-        ("btc_receiving", btc_receiving as *const u8),
-        ("btc_neighbours", btc_neighbours as *const u8),
-        ("btc_memory", btc_memory as *const u8),
-    ]
+imports! {
+    /// `btc_exploration(robot, program, state, tau) -> status`: ticks `exploration(tau)`.
+    Exploration => btc_exploration(*mut Robot, *const Program, *mut LeafState, u32) -> u8;
+    /// `btc_grouping(robot, program, nmin, nmax, alpha) -> status`: ticks `grouping`.
+    Grouping => btc_grouping(*mut Robot, *const Program, u32, u32, f64) -> u8;
+    /// `btc_isolation(robot, program, nmin, nmax, alpha) -> status`: ticks `isolation`.
+    Isolation => btc_isolation(*mut Robot, *const Program, u32, u32, f64) -> u8;
+    /// `btc_meeting(robot, program, signal, dmin, alpha) -> status`: ticks `meeting`.
+    Meeting => btc_meeting(*mut Robot, *const Program, u8, f64, f64) -> u8;
+    /// `btc_acknowledgement(robot, program, state, signal, tmax) -> status`: ticks
+    /// `acknowledgement`.
+    Acknowledgement =>
+        btc_acknowledgement(*mut Robot, *const Program, *mut LeafState, u8, u32) -> u8;
+    /// `btc_neighborhood_count(robot, program, eta, xi) -> status`: verifies it (SUCCESS or
+    /// FAILURE).
+    NeighborhoodCount => btc_neighborhood_count(*mut Robot, *const Program, f64, u32) -> u8;
+    /// `btc_inverted_neighborhood_count(robot, program, eta, xi) -> status`: verifies it.
+    InvertedNeighborhoodCount =>
+        btc_inverted_neighborhood_count(*mut Robot, *const Program, f64, u32) -> u8;
+    /// `btc_receiving_signal(robot, signal) -> bool`: 1 if a buffered message matches
+    /// `signal` (7 = any).
+    ReceivingSignal => btc_receiving_signal(*const Robot, u8) -> u8;
+    /// `btc_draw(robot) -> f64`: one `rng.random::<f64>()` on the robot's RNG, the draw of
+    /// `bernoulli`.
+    Draw => btc_draw(*mut Robot) -> f64;
 }
 
 #[cfg(test)]
 mod tests {
     //! A hand-lowered engine that goes through the ABI exactly as compiled code would
-    //! (inlined floor, fixed-probability and receiving conditions, memory through the raw
+    //! (the specialised entry points called at the addresses of the [`Import`] table,
+    //! inlined stop, emit_signal, floor and fixed-probability leaves, memory through the raw
     //! slot pointer) must agree bit for bit with the interpreter.
 
     use super::*;
@@ -438,9 +445,23 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// Mirrors what the JIT emits for one node: the per-module entry points with
-    /// immediates, stop and emit_signal as stores at the documented offsets, the floor as a
-    /// load, `bernoulli` unrolled around `btc_draw`.
+    /// The function at `import`'s address, as the Rust type `F` the table states for it.
+    ///
+    /// # Safety
+    /// `F` must be that type (a function pointer of the import's signature).
+    unsafe fn imported<F: Copy>(import: Import) -> F {
+        assert_eq!(size_of::<F>(), size_of::<*const u8>());
+        std::mem::transmute_copy(&import.address())
+    }
+
+    type Stateful<P> = unsafe extern "C" fn(*mut Robot, *const Program, *mut LeafState, P) -> u8;
+    type Count = unsafe extern "C" fn(*mut Robot, *const Program, u32, u32, f64) -> u8;
+    type Verify = unsafe extern "C" fn(*mut Robot, *const Program, f64, u32) -> u8;
+
+    /// Mirrors what the JIT emits for one node: the per-module entry points (found through
+    /// the [`Import`] table, as the JIT links them) with immediates, stop and emit_signal as
+    /// stores at the documented offsets, the floor as a load, `bernoulli` unrolled around
+    /// `btc_draw`.
     unsafe fn lowered(
         robot: *mut Robot,
         program: &Program,
@@ -448,11 +469,12 @@ mod tests {
         states: *mut LeafState,
         index: u32,
     ) -> u8 {
+        let draw: unsafe extern "C" fn(*mut Robot) -> f64 = imported(Import::Draw);
         let bernoulli = |p: f64| -> u8 {
             let ok = if p >= 1.0 {
                 true
             } else if p > 0.0 {
-                btc_draw(robot) < p
+                draw(robot) < p
             } else {
                 false
             };
@@ -467,25 +489,46 @@ mod tests {
                 let state = (states as *mut u8).add(leaf as usize * LEAF_STATE_SIZE);
                 let state = state as *mut LeafState;
                 match l.module {
-                    Module::Exploration { tau } => btc_exploration(robot, program, state, tau),
+                    Module::Exploration { tau } => {
+                        let f: Stateful<u32> = imported(Import::Exploration);
+                        f(robot, program, state, tau)
+                    }
                     Module::Stop => {
                         *(base.add(OUT_LEFT_OFFSET) as *mut f64) = 0.0;
                         *(base.add(OUT_RIGHT_OFFSET) as *mut f64) = 0.0;
                         STATUS_RUNNING
                     }
                     Module::Grouping { nmin, nmax, alpha } => {
-                        btc_grouping(robot, program, nmin, nmax, alpha)
+                        let f: Count = imported(Import::Grouping);
+                        f(robot, program, nmin, nmax, alpha)
                     }
                     Module::Isolation { nmin, nmax, alpha } => {
-                        btc_isolation(robot, program, nmin, nmax, alpha)
+                        let f: Count = imported(Import::Isolation);
+                        f(robot, program, nmin, nmax, alpha)
                     }
                     Module::Meeting {
                         signal,
                         dmin,
                         alpha,
-                    } => btc_meeting(robot, program, signal, dmin, alpha),
+                    } => {
+                        let f: unsafe extern "C" fn(
+                            *mut Robot,
+                            *const Program,
+                            u8,
+                            f64,
+                            f64,
+                        ) -> u8 = imported(Import::Meeting);
+                        f(robot, program, signal, dmin, alpha)
+                    }
                     Module::Acknowledgement { signal, tmax } => {
-                        btc_acknowledgement(robot, program, state, signal, tmax)
+                        let f: unsafe extern "C" fn(
+                            *mut Robot,
+                            *const Program,
+                            *mut LeafState,
+                            u8,
+                            u32,
+                        ) -> u8 = imported(Import::Acknowledgement);
+                        f(robot, program, state, signal, tmax)
                     }
                     Module::EmitSignal { signal } => {
                         *base.add(OUT_SIGNAL_OFFSET) = signal;
@@ -504,14 +547,18 @@ mod tests {
                         }
                     }
                     Module::NeighborhoodCount { eta, xi } => {
-                        btc_neighborhood_count(robot, program, eta, xi)
+                        let f: Verify = imported(Import::NeighborhoodCount);
+                        f(robot, program, eta, xi)
                     }
                     Module::InvertedNeighborhoodCount { eta, xi } => {
-                        btc_inverted_neighborhood_count(robot, program, eta, xi)
+                        let f: Verify = imported(Import::InvertedNeighborhoodCount);
+                        f(robot, program, eta, xi)
                     }
                     Module::FixedProbability { beta } => bernoulli(beta),
                     Module::ReceivingSignal { signal } => {
-                        Status::from_bool(btc_receiving_signal(robot, signal) == 1) as u8
+                        let f: unsafe extern "C" fn(*const Robot, u8) -> u8 =
+                            imported(Import::ReceivingSignal);
+                        Status::from_bool(f(robot, signal) == 1) as u8
                     }
                 }
             }
@@ -680,25 +727,36 @@ mod tests {
         assert!(d.what.contains("different programs"), "{d}");
     }
 
+    /// The table names each import once: distinct variants, symbols and addresses, in
+    /// declaration order, each symbol the `btc_` function's own name.
     #[test]
-    fn null_pointers_are_tolerated() {
-        unsafe {
-            assert_eq!(
-                btc_action_tick(std::ptr::null_mut(), std::ptr::null(), 0),
-                STATUS_FAILURE
-            );
-            assert_eq!(btc_bernoulli(std::ptr::null_mut(), 0.5), 0);
-            assert_eq!(btc_ground_reading(std::ptr::null()), 0.5);
-            assert!(btc_memory(std::ptr::null_mut()).is_null());
+    fn the_import_table_names_each_entry_once() {
+        assert_eq!(Import::COUNT, 9);
+        let mut symbols = std::collections::HashSet::new();
+        let mut addresses = std::collections::HashSet::new();
+        for (i, &import) in Import::ALL.iter().enumerate() {
+            assert_eq!(import as usize, i);
+            assert!(import.symbol().starts_with("btc_"), "{import:?}");
+            assert!(symbols.insert(import.symbol()), "{import:?}");
+            assert!(addresses.insert(import.address()), "{import:?}");
         }
-        let tree = bt_grammar::parse_and_check("sequence { stop }").expect("valid");
-        let program = Program::new(&tree, Profile::paper());
-        let mut r = Robot::new(&program, 0, 1);
-        // Out-of-range leaf index.
-        unsafe {
-            assert_eq!(btc_action_tick(&mut r, &program, 9), STATUS_FAILURE);
-            assert_eq!(btc_condition_tick(&mut r, &program, 9), STATUS_FAILURE);
-        }
+        assert_eq!(Import::Draw.symbol(), "btc_draw");
+        assert_eq!(Import::Draw.address(), btc_draw as *const u8);
+        use AbiType::*;
+        assert_eq!(
+            Import::Acknowledgement.signature(),
+            AbiSignature {
+                params: &[Ptr, Ptr, Ptr, U8, U32],
+                ret: U8
+            }
+        );
+        assert_eq!(
+            Import::Draw.signature(),
+            AbiSignature {
+                params: &[Ptr],
+                ret: F64
+            }
+        );
     }
 
     #[test]
@@ -743,6 +801,5 @@ mod tests {
     #[test]
     fn status_bytes_are_fixed() {
         assert_eq!((STATUS_SUCCESS, STATUS_FAILURE, STATUS_RUNNING), (0, 1, 2));
-        assert_eq!(symbols().len(), 16);
     }
 }

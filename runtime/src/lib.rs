@@ -18,7 +18,8 @@
 //! - [`modules`]: the 14 modules and the random-draw rule.
 //! - [`robot`]: per-robot state, [`Status`], [`TickEngine`].
 //! - [`interpreter`]: the reference engine.
-//! - [`abi`]: the `extern "C"` table compiled trees call.
+//! - [`abi`]: the `extern "C"` functions compiled trees call, listed once in
+//!   [`abi::Import`], and the field offsets they use.
 //! - [`profile`]: `paper` / `automode` as named quirk switches.
 //! - [`testing`]: random trees and readings for differential tests of engines.
 //!
