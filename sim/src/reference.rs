@@ -241,7 +241,8 @@ mod tests {
                     cfg.robots = robots;
                     cfg.ticks = 400;
                     cfg.noise = noise;
-                    let mut c = TreeController::new(&program, &Interpreter, seed, robots);
+                    let engine = Interpreter::new(program.clone());
+                    let mut c = TreeController::new(&engine, seed, robots);
                     let mut check = Against {
                         seed,
                         mission,
