@@ -2,6 +2,11 @@
 //! recorded with the `bt_grammar::Tree` individuals (before the compact genome) and hold every
 //! generation's log, the final population (texts and fitnesses) and the memo, so any change
 //! in an operator's draws, their order or their effect shows up here.
+//!
+//! A digest is taken over the search state, not over the checkpoint's layout: keys sorted,
+//! and without the `budget` fields (the budget moved from the configuration into the
+//! evaluator). The search digests were recorded on the code whose full-JSON digests were
+//! the ones recorded with the `Tree` individuals.
 
 use bt_eval::contract::distinct_modules;
 use bt_eval::FnEvaluator;
@@ -15,13 +20,48 @@ fn fnv(s: &str) -> u64 {
     })
 }
 
-/// The digest of the checkpoint after `cfg` has run from `seed` to its end.
-fn digest(cfg: &GpConfig, seed: u64, fit: fn(&Tree, u64) -> f64) -> (u64, String) {
+/// The JSON of `v` with the keys of every object sorted and the `budget` fields left out.
+fn search_state(v: &serde_json::Value, out: &mut String) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => {
+            let mut keys: Vec<&String> = m.keys().filter(|k| *k != "budget").collect();
+            keys.sort();
+            out.push('{');
+            for (i, k) in keys.into_iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String(k.clone()).to_string());
+                out.push(':');
+                search_state(&m[k], out);
+            }
+            out.push('}');
+        }
+        Value::Array(a) => {
+            out.push('[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                search_state(x, out);
+            }
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
+    }
+}
+
+/// The digests of the checkpoint after `cfg` has run from `seed` to its end: of its JSON,
+/// and of its search state.
+fn digest(cfg: &GpConfig, seed: u64, fit: fn(&Tree, u64) -> f64) -> (u64, u64, String) {
     let ev = FnEvaluator(fit);
     let mut r = GpRun::new(cfg, seed).unwrap();
     while r.step(&ev).is_some() {}
     let json = serde_json::to_string(&r.checkpoint()).unwrap();
-    (fnv(&json), r.result().unwrap().best_text)
+    let mut state = String::new();
+    search_state(&serde_json::from_str(&json).unwrap(), &mut state);
+    (fnv(&json), fnv(&state), r.result().unwrap().best_text)
 }
 
 fn text_length(t: &Tree, _: u64) -> f64 {
@@ -39,6 +79,7 @@ fn the_bench_run_is_unchanged() {
     let got = digest(&cfg, 0, text_length);
     println!("{got:?}");
     assert_eq!(got.0, 6932013905861506261);
+    assert_eq!(got.1, 14200386716333682501);
 }
 
 #[test]
@@ -59,6 +100,7 @@ fn a_run_with_every_mutation_often_is_unchanged() {
     let got = digest(&cfg, 17, distinct_modules);
     println!("{got:?}");
     assert_eq!(got.0, 10980978076439718621);
+    assert_eq!(got.1, 16414074841459628839);
 }
 
 #[test]
@@ -73,6 +115,7 @@ fn a_run_with_fixed_seeds_and_its_memo_is_unchanged() {
     let got = digest(&cfg, 5, distinct_modules);
     println!("{got:?}");
     assert_eq!(got.0, 15760444425682208668);
+    assert_eq!(got.1, 9281366789412893458);
 }
 
 /// Each operator applied 20 000 times to a drifting population from one seed: the digest
