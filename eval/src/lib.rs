@@ -14,6 +14,9 @@
 //! - [`progress::Progress`], the terminal progress bar;
 //! - [`session::DesignSession`], which ties the four together for `btc design`;
 //! - [`cedrata`], the Cedrata tree ⇄ irace parameter-vector encoding;
+//! - [`generational`], the generational run GP and GE share (evaluate, select, breed, log,
+//!   checkpoint, stop on the evaluator's budget): a method supplies its genome, operators
+//!   and decoding as a [`generational::Method`];
 //! - [`contract`], the tests every generational design method (GP, GE) instantiates.
 //!
 //! Architecture invariants:
@@ -37,6 +40,7 @@ pub mod cedrata;
 pub mod checkpoint;
 pub mod contract;
 pub mod cpu_time;
+pub mod generational;
 pub mod log;
 pub mod progress;
 pub mod session;
