@@ -26,10 +26,11 @@
 //! - node count: 1.22M [0.92M–1.24M], ×83; 7.1k instructions (before: 524k, 18.5k).
 
 use bt_eval::cpu_time::{load_average, CpuClock};
+use bt_eval::generational::run;
 use bt_eval::FnEvaluator;
 use bt_gp::gen::half_and_half;
 use bt_gp::ops;
-use bt_gp::{run, Control, Genome, GpConfig, TreeShape};
+use bt_gp::{Control, Genome, Gp, GpConfig, TreeShape};
 use bt_grammar::Tree;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -162,17 +163,14 @@ fn main() {
     let only = std::env::var("GP_BENCH_FIT").unwrap_or_default();
     for (what, fit) in fits.into_iter().filter(|(w, _)| w.ends_with(only.as_str())) {
         let ev = FnEvaluator(fit);
-        let cfg = GpConfig {
-            seeds_per_evaluation: 1,
-            budget: u64::MAX / 2,
-            max_generations: Some(2000),
-            ..GpConfig::default()
-        };
+        let mut cfg = GpConfig::default();
+        cfg.run.seeds_per_evaluation = 1;
+        cfg.run.max_generations = Some(2000);
         let mut rates = Vec::new();
         let mut last = None;
         for seed in 0..3 {
             let clock = CpuClock::start();
-            let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
+            let r = run::<Gp>(&cfg, &ev, seed, |_| Control::Continue).expect("run");
             rates.push(22.0 * r.generations as f64 / clock.secs());
             last = Some(r);
         }
@@ -184,10 +182,10 @@ fn main() {
         );
         if let Some(r) = last {
             let g = r.log.last().expect("log");
-            let unchanged: usize = r.log.iter().map(|g| g.unchanged).sum();
+            let unchanged: usize = r.log.iter().map(|g| g.counts.unchanged).sum();
             println!(
                 "  after 2000 generations: mean size {:.1} nodes, best fitness {}, unchanged offspring {:.1} %",
-                g.mean_size,
+                g.counts.mean_size,
                 r.best_fitness,
                 100.0 * unchanged as f64 / (22.0 * r.generations as f64)
             );

@@ -7,9 +7,10 @@
 //! allocations per clone). Trees are built only at the boundary: the distinct trees sent
 //! to the evaluator, the result, and checkpoints (canonical texts). [`gen`] draws
 //! half-and-half trees, [`ops`] holds one-point crossover and the uniform, shrink,
-//! node-replacement and ephemeral mutations, [`run()`] (or [`GpRun`] for step-by-step
-//! control and checkpoints) is the elitist generational loop: tournament of 3, crossover
-//! 0.8, mutation chain 0.05/0.1/0.5/0.5, population 25, 3 elites.
+//! node-replacement and ephemeral mutations, and [`Gp`] is the method the shared
+//! generational run of `bt_eval::generational` drives (`bt_eval::generational::run::<Gp>`, or [`GpRun`] for
+//! step-by-step control and checkpoints): elitist, tournament of 3, crossover 0.8, mutation
+//! chain 0.05/0.1/0.5/0.5, population 25, 3 elites.
 //!
 //! Decisions (documented where DEAP and the paper leave room): heights 1–2 (DEAP's
 //! convention, root depth 0: Cedrata's three levels); grow trees put a control node at
@@ -18,8 +19,8 @@
 //! independently in DEAP's order uniform → shrink → node replacement → ephemeral;
 //! crossover draws uniformly among the valid (point, point) pairs; offspring identical to
 //! their parent keep its fitness; fitness is the mean of 10 mission seeds, fresh each
-//! generation ([`SeedSchedule`]); the budget counts distinct changed trees × seeds, or the
-//! evaluator's own budget of simulations run when it keeps one.
+//! generation ([`SeedSchedule`]); the budget is the evaluator's (a generation asks for
+//! distinct changed trees × seeds runs; bt-eval's cache charges only those it simulates).
 //!
 //! Architecture invariants:
 //! - Operators keep trees Cedrata-valid by construction: typed by level (root control
@@ -43,7 +44,6 @@
 //!   is one batch per generation, so thread count cannot change the result.
 //! - The budget (simulation runs) is never exceeded.
 
-use bt_eval::budget;
 pub mod gen;
 pub mod genome;
 pub mod ops;
@@ -54,6 +54,7 @@ pub use gen::TreeShape;
 pub use genome::Genome;
 pub use ops::MutationRates;
 pub use run::{
-    run, Control, GenerationReport, GpCheckpoint, GpConfig, GpError, GpResult, GpRun, SeedSchedule,
+    Control, GenerationReport, Gp, GpCheckpoint, GpConfig, GpCounts, GpResult, GpRun, RunError,
+    SeedSchedule,
 };
 pub use shape::validate;

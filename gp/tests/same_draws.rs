@@ -4,12 +4,13 @@
 //! in an operator's draws, their order or their effect shows up here.
 //!
 //! A digest is taken over the search state, not over the checkpoint's layout: keys sorted,
-//! and without the `budget` fields (the budget moved from the configuration into the
-//! evaluator). The search digests were recorded on the code whose full-JSON digests were
-//! the ones recorded with the `Tree` individuals.
+//! and without the `budget` fields (the budget has since moved from the configuration into
+//! the evaluator, and the loop into `bt_eval::generational`). The search digests were
+//! recorded on the code whose full-JSON digests were the ones recorded with the `Tree`
+//! individuals (commit "gp same_draws: also digest the search state").
 
 use bt_eval::contract::distinct_modules;
-use bt_eval::FnEvaluator;
+use bt_eval::{CachedEvaluator, Evaluator, FnEvaluator};
 use bt_gp::{GpConfig, GpRun, MutationRates, SeedSchedule};
 use bt_grammar::Tree;
 
@@ -52,16 +53,23 @@ fn search_state(v: &serde_json::Value, out: &mut String) {
     }
 }
 
-/// The digests of the checkpoint after `cfg` has run from `seed` to its end: of its JSON,
-/// and of its search state.
-fn digest(cfg: &GpConfig, seed: u64, fit: fn(&Tree, u64) -> f64) -> (u64, u64, String) {
-    let ev = FnEvaluator(fit);
+/// The digest of the checkpoint's search state after `cfg` has run from `seed` to its end,
+/// on an evaluator with `budget` (none: the generation limit ends the run).
+fn digest(
+    cfg: &GpConfig,
+    budget: Option<u64>,
+    seed: u64,
+    fit: fn(&Tree, u64) -> f64,
+) -> (u64, String) {
+    let plain = FnEvaluator(fit);
+    let cached = CachedEvaluator::new(FnEvaluator(fit)).with_budget(budget.unwrap_or(0));
+    let ev: &dyn Evaluator = if budget.is_some() { &cached } else { &plain };
     let mut r = GpRun::new(cfg, seed).unwrap();
-    while r.step(&ev).is_some() {}
+    while r.step(ev).is_some() {}
     let json = serde_json::to_string(&r.checkpoint()).unwrap();
     let mut state = String::new();
     search_state(&serde_json::from_str(&json).unwrap(), &mut state);
-    (fnv(&json), fnv(&state), r.result().unwrap().best_text)
+    (fnv(&state), r.result().unwrap().best_text)
 }
 
 fn text_length(t: &Tree, _: u64) -> f64 {
@@ -70,23 +78,17 @@ fn text_length(t: &Tree, _: u64) -> f64 {
 
 #[test]
 fn the_bench_run_is_unchanged() {
-    let cfg = GpConfig {
-        seeds_per_evaluation: 1,
-        budget: u64::MAX / 2,
-        max_generations: Some(500),
-        ..GpConfig::default()
-    };
-    let got = digest(&cfg, 0, text_length);
+    let mut cfg = GpConfig::default();
+    cfg.run.seeds_per_evaluation = 1;
+    cfg.run.max_generations = Some(500);
+    let got = digest(&cfg, None, 0, text_length);
     println!("{got:?}");
-    assert_eq!(got.0, 6932013905861506261);
-    assert_eq!(got.1, 14200386716333682501);
+    assert_eq!(got.0, 14200386716333682501);
 }
 
 #[test]
 fn a_run_with_every_mutation_often_is_unchanged() {
-    let cfg = GpConfig {
-        seeds_per_evaluation: 3,
-        budget: 30_000,
+    let mut cfg = GpConfig {
         p_subtree: 0.3,
         p_crossover: 0.6,
         mutation: MutationRates {
@@ -97,25 +99,21 @@ fn a_run_with_every_mutation_often_is_unchanged() {
         },
         ..GpConfig::default()
     };
-    let got = digest(&cfg, 17, distinct_modules);
+    cfg.run.seeds_per_evaluation = 3;
+    let got = digest(&cfg, Some(30_000), 17, distinct_modules);
     println!("{got:?}");
-    assert_eq!(got.0, 10980978076439718621);
-    assert_eq!(got.1, 16414074841459628839);
+    assert_eq!(got.0, 16414074841459628839);
 }
 
 #[test]
 fn a_run_with_fixed_seeds_and_its_memo_is_unchanged() {
-    let cfg = GpConfig {
-        seeds_per_evaluation: 2,
-        budget: 4_000,
-        seed_schedule: SeedSchedule::Fixed,
-        max_generations: Some(300),
-        ..GpConfig::default()
-    };
-    let got = digest(&cfg, 5, distinct_modules);
+    let mut cfg = GpConfig::default();
+    cfg.run.seeds_per_evaluation = 2;
+    cfg.run.seed_schedule = SeedSchedule::Fixed;
+    cfg.run.max_generations = Some(300);
+    let got = digest(&cfg, Some(4_000), 5, distinct_modules);
     println!("{got:?}");
-    assert_eq!(got.0, 15760444425682208668);
-    assert_eq!(got.1, 9281366789412893458);
+    assert_eq!(got.0, 9281366789412893458);
 }
 
 /// Each operator applied 20 000 times to a drifting population from one seed: the digest

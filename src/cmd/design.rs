@@ -200,7 +200,7 @@ impl Design {
             // GP and GE evaluate every tree on their default number of seeds: a budget
             // below one evaluation would start and then end with nothing evaluated.
             let default = match method {
-                "gp" => Some(bt_gp::GpConfig::default().seeds_per_evaluation),
+                "gp" => Some(bt_gp::GpConfig::default().run.seeds_per_evaluation),
                 "ge" => Some(bt_ge::run::GeConfig::default().seeds_per_evaluation),
                 _ => None,
             };
@@ -328,7 +328,7 @@ impl Design {
         let outcome = match self.settings.method.as_str() {
             "irace" => methods::irace(&session, args.iterations),
             "ge" => methods::ge(&session, args.seeds_per_evaluation),
-            "gp" => methods::gp(&session, args.seeds_per_evaluation),
+            "gp" => methods::generational::<bt_gp::Gp, _>(&session, args.seeds_per_evaluation),
             other => Err(format!("unknown method `{other}`")),
         };
         let best = match outcome {
@@ -614,43 +614,44 @@ mod methods {
         })
     }
 
-    /// Cedrata-GP (`bt-gp`). The budget is kept by the session, as for GE.
-    pub fn gp<E: Evaluator>(
+    /// Cedrata-GP (`bt-gp`) or Cedrata-GE (`bt-ge`), through the generational run they
+    /// share (`bt_eval::generational`). The budget is the session's: its cache counts the
+    /// simulations run and the run stops when it says the budget is spent.
+    pub fn generational<M: bt_eval::generational::Method, E: Evaluator>(
         session: &DesignSession<E>,
         seeds_per_evaluation: Option<usize>,
     ) -> Result<Best, String> {
+        use bt_eval::generational::Control;
         let settings = session.settings();
-        let mut cfg = bt_gp::GpConfig {
-            budget: u64::MAX / 4,
-            ..Default::default()
-        };
+        let mut cfg = M::Config::default();
         if let Some(k) = seeds_per_evaluation {
-            cfg.seeds_per_evaluation = k;
+            M::settings_mut(&mut cfg).seeds_per_evaluation = k;
         }
-        let seeds = cfg.seeds_per_evaluation as u64;
-        let population = cfg.population as u64;
+        let seeds = M::settings(&cfg).seeds_per_evaluation as u64;
+        let population = M::settings(&cfg).population as u64;
         let mut error = None;
-        let result = bt_gp::run(&cfg, session.evaluator(), settings.seed, |rep| {
-            let elites = vec![Elite {
-                tree: rep.best_tree.clone(),
-                mean: rep.best_fitness,
-                instances: seeds,
-            }];
-            match session.record_iteration(population, elites) {
-                Ok(entry) => {
-                    kill_hook(entry.index);
-                    bt_gp::Control::Continue
+        let result =
+            bt_eval::generational::run::<M>(&cfg, session.evaluator(), settings.seed, |rep| {
+                let elites = vec![Elite {
+                    tree: rep.best_tree.clone(),
+                    mean: rep.best_fitness,
+                    instances: seeds,
+                }];
+                match session.record_iteration(population, elites) {
+                    Ok(entry) => {
+                        kill_hook(entry.index);
+                        Control::Continue
+                    }
+                    Err(e) => {
+                        error = Some(format!("cannot write the checkpoint: {e}"));
+                        Control::Stop
+                    }
                 }
-                Err(e) => {
-                    error = Some(format!("cannot write the checkpoint: {e}"));
-                    bt_gp::Control::Stop
-                }
-            }
-        });
+            });
         if let Some(e) = error {
             return Err(e);
         }
-        let r = result.map_err(|e| format!("GP: {e}"))?;
+        let r = result.map_err(|e| format!("{}: {e}", M::NAME))?;
         Ok(Best {
             tree: r.best,
             mean: r.best_fitness,
