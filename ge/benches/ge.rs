@@ -27,8 +27,9 @@
 //! learns, in 129 ns, best of 3) and the loop itself.
 
 use bt_eval::cpu_time::{load_average, CpuClock};
+use bt_eval::generational::run;
 use bt_eval::FnEvaluator;
-use bt_ge::{run, Control, GeConfig, Grammar, Invalid, MapLimits, Scratch};
+use bt_ge::{Control, Ge, GeConfig, Grammar, Invalid, MapLimits, Scratch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -179,17 +180,14 @@ fn main() {
 
     let ev =
         FnEvaluator(|t: &bt_grammar::Tree, _seed: u64| bt_grammar::print_one_line(t).len() as f64);
-    let cfg = GeConfig {
-        seeds_per_evaluation: 1,
-        budget: u64::MAX / 2,
-        max_generations: Some(200),
-        ..GeConfig::default()
-    };
+    let mut cfg = GeConfig::default();
+    cfg.run.seeds_per_evaluation = 1;
+    cfg.run.max_generations = Some(200);
     let mut rates = Vec::new();
     let mut last = None;
     for seed in 0..3 {
         let clock = CpuClock::start();
-        let r = run(&cfg, &ev, seed, |_| Control::Continue).expect("run");
+        let r = run::<Ge>(&cfg, &ev, seed, |_| Control::Continue).expect("run");
         let children = 100.0 * r.generations as f64;
         rates.push(children / clock.secs());
         last = Some(r);
@@ -202,11 +200,11 @@ fn main() {
     );
     if let Some(r) = last {
         let g = r.log.last().expect("log");
-        let invalid: usize = r.log.iter().skip(1).map(|g| g.invalid).sum();
+        let invalid: usize = r.log.iter().skip(1).map(|g| g.counts.invalid).sum();
         println!(
             "  after 200 generations: mean genome length {:.0}, mean used codons {:.1}, invalid children {:.2} %",
-            g.mean_genome_length,
-            g.mean_used_codons,
+            g.counts.mean_genome_length,
+            g.counts.mean_used_codons,
             100.0 * invalid as f64 / (100.0 * r.generations as f64)
         );
     }

@@ -5,9 +5,10 @@
 //! `grammar/src/bt.pest`, read with pest_meta and precompiled into a flat table;
 //! [`Grammar::map`] derives text from a genome (`codon mod choices`, leftmost first, no
 //! wrapping); the text is parsed and checked by `bt-grammar` into the [`bt_grammar::Tree`]
-//! that is simulated. [`run()`] (or [`GeRun`] for step-by-step control and checkpoints) is
-//! the generational loop: `uniform_tree` initialisation, truncation 50 %, one-point
-//! crossover within the used codons, flip-per-codon mutation 0.01, population 100, 1 elite.
+//! that is simulated. [`Ge`] is the method the shared generational run of
+//! `bt_eval::generational` drives (`bt_eval::generational::run::<Ge>`, or [`GeRun`] for step-by-step control and
+//! checkpoints): `uniform_tree` initialisation, truncation 50 %, one-point crossover within
+//! the used codons, flip-per-codon mutation 0.01, population 100, 1 elite.
 //!
 //! Decisions (documented where PonyGE2 and the paper leave room):
 //! - codons are drawn in `0..=1000` (PonyGE2's `CODON_SIZE` is inclusive); no wrapping;
@@ -17,8 +18,8 @@
 //!   reaches crossover); `uniform_tree` re-draws derivations over the leaf limits;
 //! - fitness is the mean of 10 mission seeds, fresh each generation and shared by its
 //!   individuals; elites keep their fitness ([`SeedSchedule`]);
-//! - the budget counts distinct valid trees × seeds; an evaluator that keeps its own budget
-//!   of simulations actually run (bt-eval's cache) governs instead.
+//! - the budget is the evaluator's (a generation asks for distinct valid trees × seeds
+//!   runs; bt-eval's cache charges only those it simulates);
 //! - the mapping writes one space between the tokens of normal pest rules; the text is
 //!   parsed and checked once per distinct phenotype (memoised), so the hot mapping loop
 //!   needs no `parse_strict`: the tests prove it equivalent on 100 000 genomes.
@@ -38,7 +39,6 @@
 //!   is one batch per generation, so thread count cannot change the result.
 //! - The budget (simulation runs) is never exceeded.
 
-use bt_eval::budget;
 pub mod grammar;
 pub mod mapper;
 pub mod ops;
@@ -48,5 +48,6 @@ mod segment;
 pub use grammar::{CountLimit, Grammar, GrammarError};
 pub use mapper::{Invalid, MapLimits, Mapped, Scratch};
 pub use run::{
-    run, Control, GeCheckpoint, GeConfig, GeError, GeResult, GeRun, GenerationReport, SeedSchedule,
+    Control, Ge, GeCheckpoint, GeConfig, GeCounts, GeResult, GeRun, GenerationReport,
+    InvalidCounts, RunError, SeedSchedule,
 };

@@ -201,7 +201,7 @@ impl Design {
             // below one evaluation would start and then end with nothing evaluated.
             let default = match method {
                 "gp" => Some(bt_gp::GpConfig::default().run.seeds_per_evaluation),
-                "ge" => Some(bt_ge::run::GeConfig::default().seeds_per_evaluation),
+                "ge" => Some(bt_ge::GeConfig::default().run.seeds_per_evaluation),
                 _ => None,
             };
             if let Some(k) = default.filter(|&k| k as u64 > args.budget) {
@@ -327,7 +327,7 @@ impl Design {
         }
         let outcome = match self.settings.method.as_str() {
             "irace" => methods::irace(&session, args.iterations),
-            "ge" => methods::ge(&session, args.seeds_per_evaluation),
+            "ge" => methods::generational::<bt_ge::Ge, _>(&session, args.seeds_per_evaluation),
             "gp" => methods::generational::<bt_gp::Gp, _>(&session, args.seeds_per_evaluation),
             other => Err(format!("unknown method `{other}`")),
         };
@@ -565,53 +565,6 @@ mod methods {
                 Err(e) => self.error = Some(format!("cannot write the checkpoint: {e}")),
             }
         }
-    }
-
-    /// Cedrata-GE (`bt-ge`).
-    pub fn ge<E: Evaluator>(
-        session: &DesignSession<E>,
-        seeds_per_evaluation: Option<usize>,
-    ) -> Result<Best, String> {
-        let settings = session.settings();
-        // The session's cache keeps the budget in simulations run, and GE pays through it
-        // (`Evaluator::remaining`). GE's own count is of runs *requested* (cache hits
-        // included), so it must not end the run first: give it no limit of its own.
-        let mut cfg = bt_ge::run::GeConfig {
-            budget: u64::MAX / 4,
-            ..Default::default()
-        };
-        if let Some(k) = seeds_per_evaluation {
-            cfg.seeds_per_evaluation = k;
-        }
-        let seeds = cfg.seeds_per_evaluation as u64;
-        let population = cfg.population as u64;
-        let mut error = None;
-        let result = bt_ge::run::run(&cfg, session.evaluator(), settings.seed, |rep| {
-            let elites = vec![Elite {
-                tree: rep.best_tree.clone(),
-                mean: rep.best_fitness,
-                instances: seeds,
-            }];
-            match session.record_iteration(population, elites) {
-                Ok(entry) => {
-                    kill_hook(entry.index);
-                    bt_ge::run::Control::Continue
-                }
-                Err(e) => {
-                    error = Some(format!("cannot write the checkpoint: {e}"));
-                    bt_ge::run::Control::Stop
-                }
-            }
-        });
-        if let Some(e) = error {
-            return Err(e);
-        }
-        let r = result.map_err(|e| format!("GE: {e}"))?;
-        Ok(Best {
-            tree: r.best,
-            mean: r.best_fitness,
-            instances: seeds,
-        })
     }
 
     /// Cedrata-GP (`bt-gp`) or Cedrata-GE (`bt-ge`), through the generational run they
