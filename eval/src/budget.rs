@@ -1,19 +1,20 @@
-//! Paying for a generation's simulations out of the budget (shared by GP and GE).
+//! Paying for a generation's simulations out of the evaluator's budget (the shared
+//! generational run of GP and GE, [`crate::generational`]).
 //!
-//! Two accounts exist. The run counts the runs it *requests* (distinct trees × seeds). An
-//! evaluator may also keep a budget of simulations it actually *runs* (bt-eval's cache:
-//! a cache hit is free) and refuse a batch that does not fit. When the evaluator keeps one
-//! (`remaining()` is `Some`), that budget governs, so the savings of the cache buy more
-//! search; otherwise the run's own count is held to its configured budget. Either way the
-//! budget is never exceeded: a batch that does not fit is cut to the trees that surely fit
-//! (every run assumed a miss), in the order given, and the run ends.
+//! The budget belongs to the evaluator: one that keeps a budget of simulations
+//! (`remaining()` is `Some`; bt-eval's cache counts the simulations it actually runs, so a
+//! cache hit is free) refuses a batch that does not fit, and one without a budget never
+//! refuses. The run keeps no budget of its own. A batch that does not fit is cut to the
+//! trees that surely fit (every run assumed a miss), in the order given, and the run ends, so
+//! the budget is never exceeded.
 
 use crate::{Evaluator, Job};
 use bt_grammar::Tree;
 
-/// Evaluates `trees[..k]` on every seed, for the largest `k` the budget allows (all of
-/// them when it fits). Returns the objectives, tree-major, and `k`.
-pub fn pay(ev: &dyn Evaluator, trees: &[&Tree], seeds: &[u64], own_left: u64) -> (Vec<f64>, usize) {
+/// Evaluates `trees[..k]` on every seed, for the largest `k` the evaluator's budget allows
+/// (all of them when it fits, or when the evaluator keeps no budget). Returns the
+/// objectives, tree-major, and `k`.
+pub fn pay(ev: &dyn Evaluator, trees: &[&Tree], seeds: &[u64]) -> (Vec<f64>, usize) {
     let s = seeds.len().max(1);
     let jobs = |k: usize| -> Vec<Job<'_>> {
         trees[..k]
@@ -25,13 +26,7 @@ pub fn pay(ev: &dyn Evaluator, trees: &[&Tree], seeds: &[u64], own_left: u64) ->
         return (Vec::new(), 0);
     }
     match ev.remaining() {
-        None => {
-            let k = trees.len().min((own_left / s as u64) as usize);
-            if k == 0 {
-                return (Vec::new(), 0);
-            }
-            (ev.evaluate(&jobs(k)), k)
-        }
+        None => (ev.evaluate(&jobs(trees.len())), trees.len()),
         Some(_) => match ev.try_evaluate(&jobs(trees.len())) {
             Ok(o) => (o, trees.len()),
             Err(over) => {
@@ -48,12 +43,10 @@ pub fn pay(ev: &dyn Evaluator, trees: &[&Tree], seeds: &[u64], own_left: u64) ->
     }
 }
 
-/// Whether another evaluation of `seeds` runs can still be paid for.
-pub fn can_pay(ev: &dyn Evaluator, seeds: usize, own_left: u64) -> bool {
-    match ev.remaining() {
-        Some(r) => r >= seeds as u64,
-        None => own_left >= seeds as u64,
-    }
+/// Whether the evaluator's budget can still pay for an evaluation on `seeds` seeds (always,
+/// when it keeps none).
+pub fn can_pay(ev: &dyn Evaluator, seeds: usize) -> bool {
+    ev.remaining().is_none_or(|r| r >= seeds as u64)
 }
 
 /// The mean of a tree's objectives; NaN objectives or a short answer give the worst

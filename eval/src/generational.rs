@@ -459,7 +459,7 @@ impl<M: Method> Run<M> {
         let first_of = distinct.first_of;
         let (objectives, paid) = {
             let trees = self.method.trees(inds, &first_of);
-            budget::pay(ev, &trees, &seeds, u64::MAX)
+            budget::pay(ev, &trees, &seeds)
         };
         let s = seeds.len();
         let fits: Vec<f64> = (0..paid)
@@ -492,7 +492,7 @@ impl<M: Method> Run<M> {
         stats.distinct = paid;
         stats.runs = (paid * s) as u64;
         self.runs_used += stats.runs;
-        if paid < first_of.len() || !budget::can_pay(ev, s, u64::MAX) {
+        if paid < first_of.len() || !budget::can_pay(ev, s) {
             self.finished = true;
         }
         let mut sum = 0.0;
@@ -614,7 +614,7 @@ pub fn run<M: Method>(
 ) -> Result<RunResult<M::Counts>, RunError> {
     let mut r = Run::<M>::new(cfg, seed)?;
     let seeds = M::settings(cfg).seeds_per_evaluation;
-    if !budget::can_pay(ev, seeds, u64::MAX) {
+    if !budget::can_pay(ev, seeds) {
         return Err(RunError::Config(format!(
             "budget {} cannot pay for one evaluation of {seeds} seeds",
             ev.remaining().unwrap_or(0)
