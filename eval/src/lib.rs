@@ -13,6 +13,9 @@
 //!   state that lets a killed run resume;
 //! - [`progress::Progress`], the terminal progress bar;
 //! - [`session::DesignSession`], which ties the four together for `btc design`;
+//! - [`generational`], the generational run GP and GE share (evaluate, select, breed, log,
+//!   checkpoint, stop on the evaluator's budget): a method supplies its genome, operators
+//!   and decoding as a [`generational::Method`];
 //! - [`contract`], the tests every generational design method (GP, GE) instantiates.
 //!
 //! Architecture invariants:
@@ -35,6 +38,7 @@ pub mod cache;
 pub mod checkpoint;
 pub mod contract;
 pub mod cpu_time;
+pub mod generational;
 pub mod log;
 pub mod progress;
 pub mod session;
