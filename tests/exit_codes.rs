@@ -8,37 +8,10 @@
 //! before any simulation.
 
 mod common;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::sync::mpsc;
-use std::time::Duration;
+use std::process::{Command, Output, Stdio};
 
-/// The longest a row may take: a command that waits for ever (as `watch` did when its
-/// swarm could not be placed) fails its row instead of hanging the test.
-const LIMIT: Duration = Duration::from_secs(60);
-
-/// Feeds `stdin` to `child` and collects its output; `None` (the child killed) when it
-/// takes longer than [`LIMIT`].
-fn finish(mut child: Child, stdin: &[u8]) -> Option<Output> {
-    let _ = child.stdin.take().expect("stdin").write_all(stdin);
-    let pid = child.id();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(child.wait_with_output());
-    });
-    match rx.recv_timeout(LIMIT) {
-        Ok(o) => Some(o.expect("wait for btc")),
-        Err(_) => {
-            let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
-            None
-        }
-    }
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{finish, root, LIMIT};
 
 /// A row: subcommand, situation, arguments, expected exit code. The arguments are split
 /// at spaces; `$NAME` is the file NAME of the row's temporary directory ([`setup`]), `''`

@@ -7,37 +7,10 @@
 //! Inputs are tiny (examples/*.bt, one run of 50 ticks, budgets of 20 runs).
 
 mod common;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::sync::mpsc;
-use std::time::Duration;
+use std::process::{Command, Output, Stdio};
 
-/// The longest a row may take: a command that waits for ever (as `watch` did when its
-/// swarm could not be placed) fails its row instead of hanging the test.
-const LIMIT: Duration = Duration::from_secs(60);
-
-/// Feeds `stdin` to `child` and collects its output; `None` (the child killed) when it
-/// takes longer than [`LIMIT`].
-fn finish(mut child: Child, stdin: &[u8]) -> Option<Output> {
-    let _ = child.stdin.take().expect("stdin").write_all(stdin);
-    let pid = child.id();
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(child.wait_with_output());
-    });
-    match rx.recv_timeout(LIMIT) {
-        Ok(o) => Some(o.expect("wait for btc")),
-        Err(_) => {
-            let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
-            None
-        }
-    }
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{finish, root, LIMIT};
 
 /// One invocation that writes to stdout, and the exit code it has when stdout is fine.
 struct Case {

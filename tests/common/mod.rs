@@ -59,3 +59,32 @@ pub fn write_stop_xml_and_log(d: &std::path::Path) {
     log.finished = true;
     std::fs::write(d.join("log.json"), log.to_json()).expect("write");
 }
+
+/// The longest a row may take: a command that waits for ever (as `watch` did when its
+/// swarm could not be placed) fails its row instead of hanging the test.
+#[allow(dead_code)]
+pub const LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Feeds `stdin` to `child` and collects its output; `None` (the child killed) when it
+/// takes longer than [`LIMIT`].
+#[allow(dead_code)]
+pub fn finish(mut child: std::process::Child, stdin: &[u8]) -> Option<Output> {
+    let _ = child.stdin.take().expect("stdin").write_all(stdin);
+    let pid = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(LIMIT) {
+        Ok(o) => Some(o.expect("wait for btc")),
+        Err(_) => {
+            let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
+            None
+        }
+    }
+}
+
+#[allow(dead_code)]
+pub fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
