@@ -5,6 +5,7 @@
 //!
 //! Runs are tiny (4 robots, 60 ticks, budgets of a few hundred runs) to keep CI quick.
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -33,20 +34,10 @@ fn btc(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("btc-design-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
+    common::temp_dir(&format!("btc-design-{tag}"))
 }
 
-fn text(o: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use common::text;
 
 /// The log without the fields that legitimately differ between equal runs.
 fn search(path: &Path) -> serde_json::Value {
