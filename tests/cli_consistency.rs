@@ -42,6 +42,27 @@ fn simulate_format_json_is_json() {
     assert!(!run(&["--format", "human"]).starts_with('{'));
 }
 
+/// A GP design on STOP small enough to take a fraction of a second: 2 seeds per
+/// evaluation, no checkpoint.
+fn tiny_gp_design<'a>(budget: &'a str, ticks: &'a str, robots: &'a str) -> Vec<&'a str> {
+    vec![
+        "design",
+        "--method",
+        "gp",
+        "--mission",
+        "stop",
+        "--budget",
+        budget,
+        "--seeds-per-evaluation",
+        "2",
+        "--ticks",
+        ticks,
+        "--robots",
+        robots,
+        "--no-checkpoint",
+    ]
+}
+
 /// The summary without its wall time, which differs between equal runs.
 fn summary(out: &str) -> serde_json::Value {
     let mut v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON line");
@@ -51,26 +72,9 @@ fn summary(out: &str) -> serde_json::Value {
 
 #[test]
 fn design_takes_short_output_quiet_and_format() {
-    let dir = std::env::temp_dir().join(format!("btc-consistency-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = common::temp_dir("btc-consistency");
     let (a, b) = (dir.join("a.bt"), dir.join("b.bt"));
-    let common = [
-        "design",
-        "--method",
-        "gp",
-        "--mission",
-        "stop",
-        "--budget",
-        "60",
-        "--seeds-per-evaluation",
-        "2",
-        "--ticks",
-        "30",
-        "--robots",
-        "4",
-        "--no-checkpoint",
-    ];
+    let common = tiny_gp_design("60", "30", "4");
     let mut new = common.to_vec();
     new.extend_from_slice(&["-o", a.to_str().unwrap(), "-q", "--format", "json"]);
     let mut old = common.to_vec();
@@ -171,26 +175,9 @@ fn counts_agree_with_their_nouns_and_check_sums_up() {
     let o = btc(&["compile", "-", "--no-prune"], b"selector { stop }\n");
     let report = stdout(&o);
     assert!(report.contains(": 2 nodes, "), "{report}");
-    let o = btc(
-        &[
-            "design",
-            "--method",
-            "gp",
-            "--mission",
-            "stop",
-            "--budget",
-            "4",
-            "--seeds-per-evaluation",
-            "2",
-            "--ticks",
-            "20",
-            "--robots",
-            "2",
-            "--no-checkpoint",
-            "-q",
-        ],
-        b"",
-    );
+    let mut args = tiny_gp_design("4", "20", "2");
+    args.push("-q");
+    let o = btc(&args, b"");
     let summary = stdout(&o);
     let first = summary.lines().next().unwrap_or_default();
     assert!(first.contains(": 1 generation, "), "{first}");
